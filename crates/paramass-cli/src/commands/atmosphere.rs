@@ -93,8 +93,9 @@ fn only_with(flag: &str, given: bool, allowed: bool, with: &str) -> anyhow::Resu
     Ok(())
 }
 
-/// The model from the arguments, every inconsistent or missing flag a bad input.
-fn build_model(a: &Args) -> anyhow::Result<AtmosphereModel> {
+/// The model from the arguments, every inconsistent or missing flag a bad input (the Python
+/// binding's `paramass.atmosphere` builds its model here too).
+pub fn build_model(a: &Args) -> anyhow::Result<AtmosphereModel> {
     let key = a.model.as_str();
     if !["us76", "mars", "table", "constant"].contains(&key) {
         return Err(bad_input(format!(

@@ -719,14 +719,48 @@ fn finite_or_fail(doc: &Doc) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The document `paramass bem --json` prints for a solution (the Python binding's
+/// `paramass.added_mass` report): `source` names the body, `warnings` are the caller's (the
+/// solution's own are added by the caller, as `paramass bem` does), `wall` is when the work
+/// started.
+pub fn solution_json(
+    source: &str,
+    sol: &Solution,
+    warnings: Vec<String>,
+    wall: Instant,
+) -> anyhow::Result<serde_json::Value> {
+    Ok(serde_json::to_value(doc(
+        source, sol, None, warnings, wall,
+    )?)?)
+}
+
 fn emit(
     a: &Args,
     source: &str,
     sol: &Solution,
     refinement: Option<RefineDoc>,
-    mut warnings: Vec<String>,
+    warnings: Vec<String>,
     wall: Instant,
 ) -> anyhow::Result<()> {
+    let doc = doc(source, sol, refinement, warnings, wall)?;
+    if a.json {
+        return print_json(&doc);
+    }
+    print_table(&doc);
+    for w in &doc.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(())
+}
+
+/// The document of a solution, checked finite.
+fn doc(
+    source: &str,
+    sol: &Solution,
+    refinement: Option<RefineDoc>,
+    mut warnings: Vec<String>,
+    wall: Instant,
+) -> anyhow::Result<Doc> {
     let check = sol.added_mass.check();
     if check.relative_asymmetry > 0.02 {
         warnings.push(format!(
@@ -787,14 +821,7 @@ fn emit(
         warnings,
     };
     finite_or_fail(&doc)?;
-    if a.json {
-        return print_json(&doc);
-    }
-    print_table(&doc);
-    for w in &doc.warnings {
-        eprintln!("warning: {w}");
-    }
-    Ok(())
+    Ok(doc)
 }
 
 fn matrix_table(m: &[[f64; 6]; 6]) -> String {

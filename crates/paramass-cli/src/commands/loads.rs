@@ -18,23 +18,41 @@ pub struct Args {
 
 pub fn run(a: &Args) -> anyhow::Result<()> {
     let case = paramass::deck::load(&a.deck).map_err(bad_input)?;
-    let report = opening_loads(&case).map_err(|e| match e {
-        paramass::opening::OpeningError::Simulation { .. } => anyhow::anyhow!(e),
-        _ => bad_input(e),
-    })?;
-    ensure_finite(&report)?;
+    let report = report(&case)?;
     if a.json {
-        let mut v = serde_json::to_value(&report)?;
-        v["regime_statement"] = render::regime(&report.regime).into();
-        v["comparison"] = report.comparison.as_ref().map(render::comparison).into();
-        let v = render::json_with_sentences(v, &report.warnings, &report.assumptions);
-        return print_json(&v);
+        return print_json(&json(&report)?);
     }
     print_out(&render_report(&report))?;
     for w in &report.warnings {
         warn(&render::warning(w));
     }
     Ok(())
+}
+
+/// The document `paramass loads DECK --json` prints, for a validated case (the Python
+/// binding's `paramass.loads`).
+pub fn loads_json(case: &paramass::deck::Case) -> anyhow::Result<serde_json::Value> {
+    json(&report(case)?)
+}
+
+fn report(case: &paramass::deck::Case) -> anyhow::Result<LoadsReport> {
+    let report = opening_loads(case).map_err(|e| match e {
+        paramass::opening::OpeningError::Simulation { .. } => anyhow::anyhow!(e),
+        _ => bad_input(e),
+    })?;
+    ensure_finite(&report)?;
+    Ok(report)
+}
+
+fn json(report: &LoadsReport) -> anyhow::Result<serde_json::Value> {
+    let mut v = serde_json::to_value(report)?;
+    v["regime_statement"] = render::regime(&report.regime).into();
+    v["comparison"] = report.comparison.as_ref().map(render::comparison).into();
+    Ok(render::json_with_sentences(
+        v,
+        &report.warnings,
+        &report.assumptions,
+    ))
 }
 
 fn opt(x: Option<f64>, scale: f64, digits: usize) -> String {

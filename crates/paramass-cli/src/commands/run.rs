@@ -22,13 +22,24 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
     emit_with_opening(&case, &report, a.json)
 }
 
-/// Prints a report as tables (warnings on stderr) or as JSON, with the opening-load summary
-/// (the paper's eq. 2 and the simulated peak riser load; `paramass loads` has every method).
-pub fn emit_with_opening(
-    case: &paramass::deck::Case,
-    r: &EngineeringReport,
-    json: bool,
-) -> anyhow::Result<()> {
+/// The document `paramass run DECK --json` prints, for a validated case (the Python binding's
+/// `paramass.run`).
+pub fn run_json(case: &paramass::deck::Case) -> anyhow::Result<serde_json::Value> {
+    let report = analyse(case).map_err(|e| bad_input(format!("{}: {e}", case.source)))?;
+    Ok(with_opening(case, &report)?.json)
+}
+
+type Opening = Result<paramass::opening::LoadsReport, paramass::opening::OpeningError>;
+
+/// A report with its opening-load summary: the JSON document and what the tables need.
+struct WithOpening {
+    json: serde_json::Value,
+    opening: Opening,
+    warnings: Vec<paramass::report::Warning>,
+}
+
+/// The opening-load summary and the warnings of both, checked finite, and the JSON document.
+fn with_opening(case: &paramass::deck::Case, r: &EngineeringReport) -> anyhow::Result<WithOpening> {
     let opening = paramass::opening::opening_loads(case);
     let mut warnings = r.warnings.clone();
     if let Ok(o) = &opening {
@@ -42,18 +53,37 @@ pub fn emit_with_opening(
     if let Ok(o) = &opening {
         ensure_finite(o)?;
     }
+    let mut v = serde_json::to_value(r)?;
+    v["opening_loads"] = match &opening {
+        Ok(o) => serde_json::json!({
+            "paper_eq2": o.paper_eq2,
+            "simulations": o.simulations,
+            "comparison": o.comparison.as_ref().map(render::comparison),
+            "regime": render::regime(&o.regime),
+        }),
+        Err(e) => serde_json::json!({ "unavailable": e.to_string() }),
+    };
+    let json = render::json_with_sentences(v, &warnings, &r.assumptions);
+    Ok(WithOpening {
+        json,
+        opening,
+        warnings,
+    })
+}
+
+/// Prints a report as tables (warnings on stderr) or as JSON, with the opening-load summary
+/// (the paper's eq. 2 and the simulated peak riser load; `paramass loads` has every method).
+pub fn emit_with_opening(
+    case: &paramass::deck::Case,
+    r: &EngineeringReport,
+    json: bool,
+) -> anyhow::Result<()> {
+    let WithOpening {
+        json: v,
+        opening,
+        warnings,
+    } = with_opening(case, r)?;
     if json {
-        let mut v = serde_json::to_value(r)?;
-        v["opening_loads"] = match &opening {
-            Ok(o) => serde_json::json!({
-                "paper_eq2": o.paper_eq2,
-                "simulations": o.simulations,
-                "comparison": o.comparison.as_ref().map(render::comparison),
-                "regime": render::regime(&o.regime),
-            }),
-            Err(e) => serde_json::json!({ "unavailable": e.to_string() }),
-        };
-        let v = render::json_with_sentences(v, &warnings, &r.assumptions);
         return print_json(&v);
     }
     let mut text = render(r, opening.as_ref().ok().map(|o| &o.regime));
@@ -65,9 +95,7 @@ pub fn emit_with_opening(
     Ok(())
 }
 
-fn opening_text(
-    o: &Result<paramass::opening::LoadsReport, paramass::opening::OpeningError>,
-) -> String {
+fn opening_text(o: &Opening) -> String {
     let mut out = String::from(
         "\nPeak opening load, the paper's eq. 2 and simulation (paramass loads: every method)\n",
     );

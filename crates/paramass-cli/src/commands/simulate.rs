@@ -57,50 +57,58 @@ struct Summary {
     files: Vec<String>,
 }
 
+/// The columns of history.csv, in order (the keys of the Python binding's histories too).
+pub const HISTORY_COLUMNS: [&str; 17] = [
+    "time_s",
+    "speed_m_s",
+    "path_angle_deg",
+    "altitude_m",
+    "x_m",
+    "drag_area_m2",
+    "filling_radius_m",
+    "added_mass_axial_kg",
+    "added_mass_radial_kg",
+    "added_moment_of_inertia_kg_m2",
+    "added_mass_axial_rate_kg_s",
+    "added_mass_radial_rate_kg_s",
+    "added_moment_of_inertia_rate_kg_m2_s",
+    "added_mass_rate_force_n",
+    "canopy_drag_n",
+    "riser_load_n",
+    "deceleration_g",
+];
+
+/// One sample's values in the order of [`HISTORY_COLUMNS`] (`None`: a term the added-mass
+/// method does not have).
+pub fn history_values(p: &Sample) -> [Option<f64>; 17] {
+    [
+        Some(p.time_s),
+        Some(p.speed_m_s),
+        Some(p.path_angle_deg),
+        Some(p.altitude_m),
+        Some(p.x_m),
+        Some(p.drag_area_m2),
+        Some(p.filling_radius_m),
+        Some(p.added_mass.axial_kg),
+        p.added_mass.radial_kg,
+        p.added_mass.moment_of_inertia_kg_m2,
+        Some(p.added_mass_rate.axial_kg),
+        p.added_mass_rate.radial_kg,
+        p.added_mass_rate.moment_of_inertia_kg_m2,
+        Some(p.added_mass_rate_force_n),
+        Some(p.canopy_drag_n),
+        Some(p.riser_load_n),
+        Some(p.deceleration_g),
+    ]
+}
+
 /// The time-history CSV (times from line stretch), by a CSV writer.
 pub fn history_csv(h: &[Sample]) -> anyhow::Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record([
-        "time_s",
-        "speed_m_s",
-        "path_angle_deg",
-        "altitude_m",
-        "x_m",
-        "drag_area_m2",
-        "filling_radius_m",
-        "added_mass_axial_kg",
-        "added_mass_radial_kg",
-        "added_moment_of_inertia_kg_m2",
-        "added_mass_axial_rate_kg_s",
-        "added_mass_radial_rate_kg_s",
-        "added_moment_of_inertia_rate_kg_m2_s",
-        "added_mass_rate_force_n",
-        "canopy_drag_n",
-        "riser_load_n",
-        "deceleration_g",
-    ])?;
-    let f = |x: f64| format!("{x:.9e}");
-    let o = |x: Option<f64>| x.map(f).unwrap_or_default();
+    w.write_record(HISTORY_COLUMNS)?;
+    let o = |x: Option<f64>| x.map(|x| format!("{x:.9e}")).unwrap_or_default();
     for p in h {
-        w.write_record([
-            f(p.time_s),
-            f(p.speed_m_s),
-            f(p.path_angle_deg),
-            f(p.altitude_m),
-            f(p.x_m),
-            f(p.drag_area_m2),
-            f(p.filling_radius_m),
-            f(p.added_mass.axial_kg),
-            o(p.added_mass.radial_kg),
-            o(p.added_mass.moment_of_inertia_kg_m2),
-            f(p.added_mass_rate.axial_kg),
-            o(p.added_mass_rate.radial_kg),
-            o(p.added_mass_rate.moment_of_inertia_kg_m2),
-            f(p.added_mass_rate_force_n),
-            f(p.canopy_drag_n),
-            f(p.riser_load_n),
-            f(p.deceleration_g),
-        ])?;
+        w.write_record(history_values(p).map(o))?;
     }
     Ok(w.into_inner()?)
 }
@@ -156,18 +164,37 @@ type Computed = (
 
 fn compute(a: &Args) -> anyhow::Result<Computed> {
     let case = paramass::deck::load(&a.deck).map_err(bad_input)?;
-    let method = a.method.unwrap_or(case.dynamics.method);
+    let (s, r) = summarise(&case, a.method)?;
+    let csv = history_csv(&r.history)?;
+    let svgs = crate::figures::simulation_plots(&r, &case.title);
+    Ok((s, csv, svgs, case.input_files.clone()))
+}
+
+/// The document `paramass simulate DECK --json` prints (the summary.json), for a validated
+/// case, and the simulation with its history (the Python binding's `paramass.simulate`).
+pub fn simulate_json(
+    case: &paramass::deck::Case,
+    method: Option<MethodKind>,
+) -> anyhow::Result<(serde_json::Value, paramass::dynamics::SimulationResult)> {
+    let (s, r) = summarise(case, method)?;
+    Ok((serde_json::to_value(&s)?, r))
+}
+
+/// One simulation with its history and its summary, checked finite.
+fn summarise(
+    case: &paramass::deck::Case,
+    method: Option<MethodKind>,
+) -> anyhow::Result<(Summary, paramass::dynamics::SimulationResult)> {
+    let method = method.unwrap_or(case.dynamics.method);
     let mut model = case.simulation_model(method).map_err(bad_input)?;
     model.record_history = true;
-    let mut warnings: Vec<Warning> = paramass::engineering::analyse(&case)
+    let mut warnings: Vec<Warning> = paramass::engineering::analyse(case)
         .map(|e| e.warnings)
         .unwrap_or_default();
     let uses = Uses::simulation(method);
     warnings.retain(|w| uses.concerns(w));
-    let (summary, r) = simulation_summary(&case, &model, &mut warnings)
-        .with_context(|| format!("{}: simulation", a.deck.display()))?;
-    let csv = history_csv(&r.history)?;
-    let svgs = crate::figures::simulation_plots(&r, &case.title);
+    let (summary, r) = simulation_summary(case, &model, &mut warnings)
+        .with_context(|| format!("{}: simulation", case.source))?;
     let files = FILES.iter().map(|s| s.to_string()).collect();
     let s = Summary {
         deck: case.source.clone(),
@@ -184,7 +211,7 @@ fn compute(a: &Args) -> anyhow::Result<Computed> {
         files,
     };
     ensure_finite(&s)?;
-    Ok((s, csv, svgs, case.input_files.clone()))
+    Ok((s, r))
 }
 
 fn event_name(k: EventKind) -> String {
