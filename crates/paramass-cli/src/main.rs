@@ -44,6 +44,8 @@ enum Command {
     Simulate(commands::simulate::Args),
     /// Monte Carlo dispersion of the opening (deck [montecarlo] table)
     Montecarlo(commands::montecarlo::Args),
+    /// Merge the chunks of a Monte Carlo study (montecarlo --chunk K/M) into the whole study
+    MontecarloMerge(commands::montecarlo::MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -66,6 +68,7 @@ fn main() -> ExitCode {
         Command::Loads(a) => commands::loads::run(a),
         Command::Simulate(a) => commands::simulate::run(a),
         Command::Montecarlo(a) => commands::montecarlo::run(a),
+        Command::MontecarloMerge(a) => commands::montecarlo::merge(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -333,26 +333,72 @@ impl McAccumulator {
         &self.peak
     }
 
-    pub fn report(&self, study: &McStudy, seed: u64) -> McReport {
-        let case = study.case;
-        McReport {
-            deck: case.source.clone(),
-            method: case.dynamics.method,
+    /// The counts and statistics of the runs added so far: the parts of [`McReport`] that
+    /// depend on the runs (the rest depends on the study), under the same names.
+    pub fn statistics(&self) -> McStatistics {
+        McStatistics {
             runs: self.runs,
-            seed,
             runs_ok: self.ok,
             runs_not_fully_open: self.not_fully_open,
             runs_failed: self.failed,
             runs_rate_term_peak: self.rate_term_peak,
             runs_startup_transient: self.startup,
-            parameters: case.dispersions.iter().map(|d| d.parameter.key()).collect(),
-            truncations: study.truncations.clone(),
             peak_riser_load_n: Stats::of(&self.peak),
             time_to_full_open_s: Stats::of(&self.full_open),
             altitude_loss_m: Stats::of(&self.altitude_loss),
             knacke_load_n: Stats::of(&self.knacke),
         }
     }
+
+    pub fn report(&self, study: &McStudy, seed: u64) -> McReport {
+        let case = study.case;
+        let s = self.statistics();
+        McReport {
+            deck: case.source.clone(),
+            method: case.dynamics.method,
+            runs: s.runs,
+            seed,
+            runs_ok: s.runs_ok,
+            runs_not_fully_open: s.runs_not_fully_open,
+            runs_failed: s.runs_failed,
+            runs_rate_term_peak: s.runs_rate_term_peak,
+            runs_startup_transient: s.runs_startup_transient,
+            parameters: case.dispersions.iter().map(|d| d.parameter.key()).collect(),
+            truncations: study.truncations.clone(),
+            peak_riser_load_n: s.peak_riser_load_n,
+            time_to_full_open_s: s.time_to_full_open_s,
+            altitude_loss_m: s.altitude_loss_m,
+            knacke_load_n: s.knacke_load_n,
+        }
+    }
+}
+
+/// The counts and statistics of a set of runs ([`McAccumulator::statistics`]), named as in
+/// [`McReport`]: what a merge of partial studies recomputes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct McStatistics {
+    pub runs: u64,
+    pub runs_ok: u64,
+    pub runs_not_fully_open: u64,
+    pub runs_failed: u64,
+    pub runs_rate_term_peak: u64,
+    pub runs_startup_transient: u64,
+    pub peak_riser_load_n: Option<Stats>,
+    pub time_to_full_open_s: Option<Stats>,
+    pub altitude_loss_m: Option<Stats>,
+    pub knacke_load_n: Option<Stats>,
+}
+
+/// The runs of chunk `index` of `count` of a study of `runs` runs: `index * runs / count ..
+/// (index + 1) * runs / count` (integer division, without overflow). The chunks `0..count`
+/// cover `0..runs` in order, each run once, and differ in size by at most one run. `None`
+/// when `count` is 0 or `index >= count`.
+pub fn chunk_range(runs: u64, index: u64, count: u64) -> Option<Range<u64>> {
+    if count == 0 || index >= count {
+        return None;
+    }
+    let at = |k: u64| (u128::from(k) * u128::from(runs) / u128::from(count)) as u64;
+    Some(at(index)..at(index + 1))
 }
 
 impl<'a> McStudy<'a> {
@@ -500,10 +546,23 @@ impl<'a> McStudy<'a> {
         progress: &(dyn Fn() + Sync),
         sink: &mut dyn FnMut(&[McRun]) -> Result<(), E>,
     ) -> Result<McAccumulator, E> {
+        self.run_range(0..runs, seed, progress, sink)
+    }
+
+    /// Runs `range` of the study chunk by chunk, as [`McStudy::run`] does `0..runs`: a part of
+    /// a study split over machines ([`chunk_range`]). The records are those of the same runs
+    /// of the whole study.
+    pub fn run_range<E>(
+        &self,
+        range: Range<u64>,
+        seed: u64,
+        progress: &(dyn Fn() + Sync),
+        sink: &mut dyn FnMut(&[McRun]) -> Result<(), E>,
+    ) -> Result<McAccumulator, E> {
         let mut acc = McAccumulator::default();
-        let mut start = 0;
+        let (mut start, runs) = (range.start, range.end);
         while start < runs {
-            let end = (start + CHUNK).min(runs);
+            let end = start.saturating_add(CHUNK).min(runs);
             let chunk = self.runs(start..end, seed, progress);
             acc.add(&chunk);
             sink(&chunk)?;
@@ -621,6 +680,26 @@ mod tests {
         let s = a.peak_riser_load_n.unwrap();
         assert!(s.p50 <= s.p90 && s.p90 <= s.p99 && s.p99 <= s.max);
         assert_eq!(s.count, a.runs_ok);
+    }
+
+    /// The chunks tile the runs in order, each run once, sizes within one run.
+    #[test]
+    fn chunks_tile_the_runs() {
+        for (runs, count) in [(10, 3), (7, 7), (1, 1), (100, 8), (u64::MAX, 5), (5, 2)] {
+            let mut next = 0;
+            let mut sizes = Vec::new();
+            for k in 0..count {
+                let r = chunk_range(runs, k, count).unwrap();
+                assert_eq!(r.start, next);
+                next = r.end;
+                sizes.push(r.end - r.start);
+            }
+            assert_eq!(next, runs);
+            let (lo, hi) = (sizes.iter().min().unwrap(), sizes.iter().max().unwrap());
+            assert!(hi - lo <= 1, "{runs}/{count}: {sizes:?}");
+        }
+        assert_eq!(chunk_range(10, 3, 3), None);
+        assert_eq!(chunk_range(10, 0, 0), None);
     }
 
     /// Splitting the runs into ranges gives the same records as one range.

@@ -1,12 +1,25 @@
 //! `paramass montecarlo DECK.toml --runs N --seed S [--out DIR]`: dispersed simulations,
 //! streamed chunk by chunk (`runs.csv` is written as the runs finish, and appears in DIR only
 //! when the study succeeded).
+//!
+//! **Beyond one machine.** Run `i` depends only on (seed, i), so a study splits into parts
+//! that any batch scheduler can run: `--chunk K/M` computes only the runs
+//! [`chunk_range`]`(N, K, M)` = `K*N/M .. (K+1)*N/M` and writes them with the chunk's metadata
+//! (`chunk` in summary.json: index, count, total runs, seed, method, the deck's fingerprint);
+//! `paramass montecarlo-merge DIR... --out ALL` ([`merge`]) checks that the chunks belong to one
+//! study and cover every run once, and writes the files of the whole study: runs.csv is the
+//! chunks' rows in run order (byte for byte the single run's), and the statistics are
+//! recomputed from them in run order, so that they are identical bit for bit to one `--runs N`
+//! run (the numbers in runs.csv are in shortest round-trip form).
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use paramass::methods::MethodKind;
-use paramass::montecarlo::{McReport, McRun, McStudy, MonteCarloError, Stats, BYTES_PER_RUN};
+use paramass::montecarlo::{
+    chunk_range, McAccumulator, McReport, McRun, McStatistics, McStudy, MonteCarloError, RunStatus,
+    Stats, BYTES_PER_RUN,
+};
 use paramass::report::{Uses, Warning};
 
 use crate::files::{ResultFolder, StagedFile};
@@ -32,6 +45,30 @@ pub struct Args {
     /// Added-mass method, overriding the deck's dynamics.method
     #[arg(long, value_enum)]
     pub method: Option<MethodKind>,
+    /// Compute only chunk K of M (0 <= K < M <= N): runs K*N/M .. (K+1)*N/M, written with the
+    /// chunk's metadata for `paramass montecarlo-merge`
+    #[arg(long, value_name = "K/M", value_parser = parse_chunk, requires = "out")]
+    pub chunk: Option<Chunk>,
+}
+
+/// `--chunk K/M`: chunk `index` of `count`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Chunk {
+    pub index: u64,
+    pub count: u64,
+}
+
+fn parse_chunk(s: &str) -> Result<Chunk, String> {
+    let bad = || format!("`{s}` is not a chunk K/M with 0 <= K < M (for example 0/4)");
+    let (k, m) = s.split_once('/').ok_or_else(bad)?;
+    let (index, count) = (
+        k.trim().parse::<u64>().map_err(|_| bad())?,
+        m.trim().parse::<u64>().map_err(|_| bad())?,
+    );
+    if index >= count {
+        return Err(bad());
+    }
+    Ok(Chunk { index, count })
 }
 
 /// The files of a study's folder.
@@ -123,44 +160,42 @@ fn study(a: &Args) -> anyhow::Result<()> {
     if a.runs == 0 {
         return Err(bad_input("--runs must be at least 1"));
     }
+    let range = match a.chunk {
+        None => 0..a.runs,
+        Some(c) => {
+            if c.count > a.runs {
+                return Err(bad_input(format!(
+                    "--chunk {}/{}: {} chunks of {} runs; at most --runs chunks",
+                    c.index, c.count, c.count, a.runs
+                )));
+            }
+            chunk_range(a.runs, c.index, c.count)
+                .ok_or_else(|| bad_input(format!("--chunk {}/{}", c.index, c.count)))?
+        }
+    };
+    let n = range.end - range.start;
     let study = McStudy::new(&case).map_err(domain_error)?;
     // Memory plan: the outputs kept for the percentiles, and one chunk of records.
-    let needed = a.runs.checked_mul(BYTES_PER_RUN).ok_or_else(|| {
-        bad_input(format!(
-            "--runs {}: too many runs to keep their outputs in memory",
-            a.runs
-        ))
-    })?;
-    let budget = paramass_bem::solve::memory_budget();
-    if needed > budget.bytes {
-        return Err(bad_input(format!(
-            "--runs {} needs {:.1} GiB to keep each run's outputs for the percentiles ({} bytes a run); available: {:.1} GiB ({}). Split the study (several seeds or fewer runs)",
-            a.runs,
-            needed as f64 / (1u64 << 30) as f64,
-            BYTES_PER_RUN,
-            budget.bytes as f64 / (1u64 << 30) as f64,
-            budget.source
-        )));
-    }
+    let needed = memory_plan(n, "--runs")?;
     // Time plan: one nominal run, timed.
     let t0 = std::time::Instant::now();
-    let _ = study.one_run(0, a.seed);
+    let _ = study.one_run(range.start, a.seed);
     let per_run = t0.elapsed().as_secs_f64();
     let threads = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(1) as f64;
-    let projected = per_run * a.runs as f64 / threads;
+    let projected = per_run * n as f64 / threads;
     if projected > 10.0 {
         warn(&format!(
             "montecarlo: {} runs, projected {} on {} threads and {:.0} MiB of memory",
-            a.runs,
+            n,
             duration(projected),
             threads,
             needed as f64 / 1048576.0
         ));
     }
     let bar = (std::io::stderr().is_terminal() && projected > 1.0).then(|| {
-        let b = indicatif::ProgressBar::new(a.runs);
+        let b = indicatif::ProgressBar::new(n);
         b.set_style(
             indicatif::ProgressStyle::with_template(
                 "{bar:40} {pos}/{len} runs, {elapsed} elapsed, about {eta} left",
@@ -191,7 +226,7 @@ fn study(a: &Args) -> anyhow::Result<()> {
     );
     let mut first = true;
     let mut first_error: Option<String> = None;
-    let acc = study.run(a.runs, a.seed, &tick, &mut |chunk: &[McRun]| {
+    let acc = study.run_range(range.clone(), a.seed, &tick, &mut |chunk: &[McRun]| {
         if first_error.is_none() {
             first_error = chunk.iter().find_map(|r| r.error.clone());
         }
@@ -206,40 +241,47 @@ fn study(a: &Args) -> anyhow::Result<()> {
         b.finish_and_clear();
     }
     let report = acc.report(&study, a.seed);
-    let warnings = warnings(&case, &report);
-    if report.runs_ok == 0 {
-        return Err(anyhow::anyhow!(
-            "{}: none of the {} runs opened fully ({} failed, {} did not open fully){}",
-            a.deck.display(),
-            report.runs,
-            report.runs_failed,
-            report.runs_not_fully_open,
-            first_error
-                .map(|e| format!("; first error: {e}"))
-                .unwrap_or_default()
-        ));
-    }
-    ensure_finite(&report)?;
-    let v = serde_json::to_value(&report)?;
-    let v = render::json_with_sentences(v, &warnings, &[]);
+    let (v, title) = match a.chunk {
+        None => (
+            summary_json(&case, &report, first_error)?,
+            format!(
+                "Peak riser load, {} fully open runs of {} (seed {})",
+                report.runs_ok, report.runs, report.seed
+            ),
+        ),
+        Some(c) => {
+            // A chunk with no fully open run is no failure: the merged study may have some.
+            ensure_finite(&report)?;
+            let mut v = serde_json::to_value(&report)?;
+            v["chunk"] = serde_json::to_value(ChunkMeta {
+                format: CHUNK_FORMAT,
+                index: c.index,
+                count: c.count,
+                runs_total: a.runs,
+                first_run: range.start,
+                end_run: range.end,
+                seed: a.seed,
+                method: case.dynamics.method,
+                fingerprint: study_fingerprint(&case)?,
+                title: case.title.clone(),
+            })?;
+            let v = render::json_with_sentences(v, &warnings(&case, &report), &[]);
+            (
+                v,
+                format!(
+                    "Peak riser load, {} fully open runs of {} (seed {}, chunk {} of {})",
+                    report.runs_ok, report.runs, report.seed, c.index, c.count
+                ),
+            )
+        }
+    };
     if let (Some(dir), Some(f)) = (&a.out, staged) {
         let mut folder = ResultFolder::new(dir);
         folder.add("summary.json", serde_json::to_string_pretty(&v)? + "\n");
         if let Some(stats) = &report.peak_riser_load_n {
             folder.add(
                 "peak_riser_load.svg",
-                crate::figures::percentile_histogram(
-                    &format!(
-                        "Peak riser load, {} fully open runs of {} (seed {})",
-                        report.runs_ok, report.runs, report.seed
-                    ),
-                    &case.title,
-                    "peak riser load (kN)",
-                    acc.peaks(),
-                    stats,
-                    1e-3,
-                    "kN",
-                ),
+                histogram(&title, &case.title, acc.peaks(), stats),
             );
         }
         f.commit()?;
@@ -249,10 +291,147 @@ fn study(a: &Args) -> anyhow::Result<()> {
         return print_json(&v);
     }
     print_out(&render_report(&report))?;
-    for w in &warnings {
+    if a.chunk.is_some() {
+        print_out(&format!(
+            "chunk {}: runs {}..{} of {}; merge the chunks with paramass montecarlo-merge\n",
+            a.chunk
+                .map(|c| format!("{}/{}", c.index, c.count))
+                .unwrap_or_default(),
+            range.start,
+            range.end,
+            a.runs
+        ))?;
+    }
+    for w in &warnings(&case, &report) {
         warn(&render::warning(w));
     }
     Ok(())
+}
+
+/// The histogram of the peak riser loads.
+fn histogram(title: &str, case_title: &str, peaks: &[f64], stats: &Stats) -> String {
+    crate::figures::percentile_histogram(
+        title,
+        case_title,
+        "peak riser load (kN)",
+        peaks,
+        stats,
+        1e-3,
+        "kN",
+    )
+}
+
+/// Refuses a study whose outputs kept for the percentiles do not fit in memory; returns the
+/// bytes needed.
+fn memory_plan(runs: u64, what: &str) -> anyhow::Result<u64> {
+    let needed = runs.checked_mul(BYTES_PER_RUN).ok_or_else(|| {
+        bad_input(format!(
+            "{what} {runs}: too many runs to keep their outputs in memory"
+        ))
+    })?;
+    let budget = paramass_bem::solve::memory_budget();
+    if needed > budget.bytes {
+        return Err(bad_input(format!(
+            "{what} {} needs {:.1} GiB to keep each run's outputs for the percentiles ({} bytes a run); available: {:.1} GiB ({}). Split the study (several seeds or fewer runs)",
+            runs,
+            needed as f64 / (1u64 << 30) as f64,
+            BYTES_PER_RUN,
+            budget.bytes as f64 / (1u64 << 30) as f64,
+            budget.source
+        )));
+    }
+    Ok(needed)
+}
+
+/// The error of a study in which no run opened fully.
+fn none_fully_open(deck: &str, s: &McStatistics, first_error: Option<String>) -> anyhow::Error {
+    anyhow::anyhow!(
+        "{}: none of the {} runs opened fully ({} failed, {} did not open fully){}",
+        deck,
+        s.runs,
+        s.runs_failed,
+        s.runs_not_fully_open,
+        first_error
+            .map(|e| format!("; first error: {e}"))
+            .unwrap_or_default()
+    )
+}
+
+/// The document `paramass montecarlo DECK --json` prints (the summary.json) for a whole study:
+/// the report with its warnings as data and as sentences, checked finite. An error when no run
+/// opened fully (`first_error`: the first failed run's message). The Python binding's
+/// `paramass.montecarlo` summary is this document too.
+pub fn summary_json(
+    case: &paramass::deck::Case,
+    report: &McReport,
+    first_error: Option<String>,
+) -> anyhow::Result<serde_json::Value> {
+    let warnings = warnings(case, report);
+    if report.runs_ok == 0 {
+        return Err(none_fully_open(
+            &case.source,
+            &statistics_of(report),
+            first_error,
+        ));
+    }
+    ensure_finite(report)?;
+    let v = serde_json::to_value(report)?;
+    Ok(render::json_with_sentences(v, &warnings, &[]))
+}
+
+fn statistics_of(r: &McReport) -> McStatistics {
+    McStatistics {
+        runs: r.runs,
+        runs_ok: r.runs_ok,
+        runs_not_fully_open: r.runs_not_fully_open,
+        runs_failed: r.runs_failed,
+        runs_rate_term_peak: r.runs_rate_term_peak,
+        runs_startup_transient: r.runs_startup_transient,
+        peak_riser_load_n: r.peak_riser_load_n,
+        time_to_full_open_s: r.time_to_full_open_s,
+        altitude_loss_m: r.altitude_loss_m,
+        knacke_load_n: r.knacke_load_n,
+    }
+}
+
+/// The version of the chunk metadata.
+pub const CHUNK_FORMAT: u64 = 1;
+
+/// The `chunk` object of a chunk's summary.json: what a merge checks and needs.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ChunkMeta {
+    pub format: u64,
+    pub index: u64,
+    pub count: u64,
+    /// N, the runs of the whole study.
+    pub runs_total: u64,
+    /// The chunk's runs are `first_run..end_run`.
+    pub first_run: u64,
+    pub end_run: u64,
+    pub seed: u64,
+    pub method: MethodKind,
+    /// [`study_fingerprint`] of the deck.
+    pub fingerprint: String,
+    /// The deck's title (for the merged histogram).
+    pub title: String,
+}
+
+/// A fingerprint of the validated case as the runs see it (every value and table, the method;
+/// not the deck's file name), to check that chunks computed on different machines belong to the
+/// same study: FNV-1a (64 bits) of its JSON form.
+pub fn study_fingerprint(case: &paramass::deck::Case) -> anyhow::Result<String> {
+    let mut v = serde_json::to_value(case)?;
+    if let Some(o) = v.as_object_mut() {
+        o.remove("source");
+        o.remove("input_files");
+    }
+    let text = serde_json::to_string(&v)?;
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    Ok(format!("fnv1a64:{h:016x}"))
 }
 
 fn duration(s: f64) -> String {
@@ -265,7 +444,8 @@ fn duration(s: f64) -> String {
     }
 }
 
-/// The study's warnings: the deck's (what the runs use), the dispersions', the accounting's.
+/// The study's warnings: the deck's (what the runs use), the dispersions', the accounting's
+/// ([`count_warnings`], last).
 fn warnings(case: &paramass::deck::Case, r: &McReport) -> Vec<Warning> {
     let mut w: Vec<Warning> = paramass::engineering::analyse(case)
         .map(|e| e.warnings)
@@ -284,6 +464,14 @@ fn warnings(case: &paramass::deck::Case, r: &McReport) -> Vec<Warning> {
             hi: t.hi,
         });
     }
+    w.extend(count_warnings(&statistics_of(r)));
+    w
+}
+
+/// The warnings of the accounting, which depend on the runs' counts only (a merge recomputes
+/// them).
+fn count_warnings(r: &McStatistics) -> Vec<Warning> {
+    let mut w = Vec::new();
     if r.runs_failed + r.runs_not_fully_open > 0 {
         w.push(Warning::RunsExcluded {
             failed: r.runs_failed,
@@ -301,16 +489,46 @@ fn warnings(case: &paramass::deck::Case, r: &McReport) -> Vec<Warning> {
     w
 }
 
+/// The kinds (`warning` tags) of [`count_warnings`].
+fn count_warning_tags() -> Vec<serde_json::Value> {
+    [
+        Warning::RunsExcluded {
+            failed: 0,
+            not_fully_open: 0,
+            runs: 0,
+        },
+        Warning::RunsWithRateTermPeaks { count: 0, runs: 0 },
+    ]
+    .iter()
+    .filter_map(|w| serde_json::to_value(w).ok()?.get("warning").cloned())
+    .collect()
+}
+
 fn render_report(report: &McReport) -> String {
+    let parameters: Vec<String> = report.parameters.iter().map(|p| p.to_string()).collect();
+    render_statistics(
+        report.seed,
+        &report.method.to_string(),
+        &parameters,
+        &statistics_of(report),
+    )
+}
+
+fn render_statistics(
+    seed: u64,
+    method: &str,
+    parameters: &[String],
+    report: &McStatistics,
+) -> String {
     let mut out = format!(
         "Monte Carlo: {} runs, seed {}, method {}, dispersed: {}\n{} fully open, {} not fully open, {} failed; the statistics below cover the {} fully open runs\n\n",
         report.runs,
-        report.seed,
-        report.method,
-        if report.parameters.is_empty() {
+        seed,
+        method,
+        if parameters.is_empty() {
             "nothing".to_string()
         } else {
-            report.parameters.join(", ")
+            parameters.join(", ")
         },
         report.runs_ok,
         report.runs_not_fully_open,
@@ -338,4 +556,464 @@ fn render_report(report: &McReport) -> String {
     row("Knacke Cx X1 q CdS0", &report.knacke_load_n, 1e-3, "kN");
     out.push_str(&t.render());
     out
+}
+
+/// `paramass montecarlo-merge DIR... --out ALL`.
+#[derive(clap::Args)]
+pub struct MergeArgs {
+    /// Folders written by `paramass montecarlo DECK --chunk K/M --out DIR`, in any order: every
+    /// chunk 0..M of one study, once
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// Folder for the whole study's runs.csv, summary.json and peak_riser_load.svg (created if
+    /// missing)
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Print the JSON summary on stdout instead of a table
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Largest summary.json a merge reads, bytes.
+const MAX_SUMMARY_BYTES: u64 = 64 << 20;
+
+/// Records merged per accumulator call.
+const MERGE_BATCH: usize = 16_384;
+
+/// One chunk's folder, read and checked.
+struct ChunkDir {
+    dir: PathBuf,
+    summary: serde_json::Value,
+    meta: ChunkMeta,
+}
+
+fn read_chunk(dir: &std::path::Path) -> anyhow::Result<ChunkDir> {
+    let path = dir.join("summary.json");
+    let name = path.display();
+    let size = std::fs::metadata(&path)
+        .map_err(|e| bad_input(format!("{name}: cannot read: {e}")))?
+        .len();
+    if size > MAX_SUMMARY_BYTES {
+        return Err(bad_input(format!(
+            "{name}: {size} bytes is too large for a chunk's summary (at most {MAX_SUMMARY_BYTES})"
+        )));
+    }
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| bad_input(format!("{name}: cannot read: {e}")))?;
+    let summary: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| bad_input(format!("{name}: not a JSON summary: {e}")))?;
+    let meta = summary.get("chunk").ok_or_else(|| {
+        bad_input(format!(
+            "{name}: no `chunk` metadata: this folder holds a whole study, not a chunk written by `paramass montecarlo --chunk K/M`"
+        ))
+    })?;
+    let meta: ChunkMeta = serde_json::from_value(meta.clone())
+        .map_err(|e| bad_input(format!("{name}: `chunk`: {e}")))?;
+    if meta.format != CHUNK_FORMAT {
+        return Err(bad_input(format!(
+            "{name}: chunk format {} (this paramass reads format {CHUNK_FORMAT})",
+            meta.format
+        )));
+    }
+    let expected = chunk_range(meta.runs_total, meta.index, meta.count);
+    if expected != Some(meta.first_run..meta.end_run)
+        || summary.get("runs").and_then(|r| r.as_u64()) != Some(meta.end_run - meta.first_run)
+    {
+        return Err(bad_input(format!(
+            "{name}: inconsistent chunk metadata (chunk {}/{} of {} runs should be runs {:?}, says {}..{})",
+            meta.index, meta.count, meta.runs_total, expected, meta.first_run, meta.end_run
+        )));
+    }
+    for key in ["runs_rate_term_peak", "runs_startup_transient"] {
+        if summary.get(key).and_then(|r| r.as_u64()).is_none() {
+            return Err(bad_input(format!("{name}: `{key}` is missing")));
+        }
+    }
+    Ok(ChunkDir {
+        dir: dir.to_path_buf(),
+        summary,
+        meta,
+    })
+}
+
+/// Orders the chunks by index after checking that they are the chunks 0..M of one study, each
+/// once.
+fn check_chunks(mut chunks: Vec<ChunkDir>) -> anyhow::Result<Vec<ChunkDir>> {
+    chunks.sort_by_key(|c| c.meta.index);
+    let first = &chunks[0];
+    for c in &chunks[1..] {
+        let (a, b) = (&first.meta, &c.meta);
+        let differs: Option<(&str, String, String)> = if a.fingerprint != b.fingerprint {
+            Some((
+                "deck (fingerprint of its values)",
+                a.fingerprint.clone(),
+                b.fingerprint.clone(),
+            ))
+        } else if a.seed != b.seed {
+            Some(("--seed", a.seed.to_string(), b.seed.to_string()))
+        } else if a.runs_total != b.runs_total {
+            Some(("--runs", a.runs_total.to_string(), b.runs_total.to_string()))
+        } else if a.count != b.count {
+            Some(("chunk count M", a.count.to_string(), b.count.to_string()))
+        } else if a.method != b.method {
+            Some(("method", a.method.to_string(), b.method.to_string()))
+        } else {
+            None
+        };
+        if let Some((what, x, y)) = differs {
+            return Err(bad_input(format!(
+                "{} and {} are not chunks of the same study: {what} {x} and {y}",
+                first.dir.display(),
+                c.dir.display()
+            )));
+        }
+    }
+    for w in chunks.windows(2) {
+        if w[0].meta.index == w[1].meta.index {
+            return Err(bad_input(format!(
+                "chunk {}/{} is given twice: {} and {}",
+                w[0].meta.index,
+                w[0].meta.count,
+                w[0].dir.display(),
+                w[1].dir.display()
+            )));
+        }
+    }
+    let m = first.meta.count;
+    let have: Vec<u64> = chunks.iter().map(|c| c.meta.index).collect();
+    let missing: Vec<String> = (0..m)
+        .filter(|k| have.binary_search(k).is_err())
+        .map(|k| {
+            let r = chunk_range(first.meta.runs_total, k, m).unwrap_or(0..0);
+            format!("{k}/{m} (runs {}..{})", r.start, r.end)
+        })
+        .collect();
+    if !missing.is_empty() {
+        let shown = missing
+            .iter()
+            .take(5)
+            .cloned()
+            .collect::<Vec<_>>()
+            .join(", ");
+        let more = if missing.len() > 5 {
+            format!(" and {} more", missing.len() - 5)
+        } else {
+            String::new()
+        };
+        return Err(bad_input(format!(
+            "the merge needs every chunk 0..{m} of the study once: missing {shown}{more}"
+        )));
+    }
+    Ok(chunks)
+}
+
+/// The statuses of runs.csv.
+fn status_of(s: &[u8]) -> Option<RunStatus> {
+    [RunStatus::Ok, RunStatus::NotFullyOpen, RunStatus::Failed]
+        .into_iter()
+        .find(|k| {
+            serde_json::to_value(k)
+                .ok()
+                .and_then(|v| v.as_str().map(|t| t.as_bytes() == s))
+                == Some(true)
+        })
+}
+
+/// One row of runs.csv back as a run record (what the statistics use: status and outputs).
+fn parse_row(
+    rec: &csv::ByteRecord,
+    parameters: usize,
+    at: &dyn Fn() -> String,
+) -> anyhow::Result<McRun> {
+    let text = |i: usize| -> anyhow::Result<&str> {
+        std::str::from_utf8(rec.get(i).unwrap_or_default())
+            .map_err(|_| bad_input(format!("{}: not UTF-8 text", at())))
+    };
+    let number = |i: usize| -> anyhow::Result<Option<f64>> {
+        let t = text(i)?;
+        if t.is_empty() {
+            return Ok(None);
+        }
+        t.parse::<f64>()
+            .map(Some)
+            .map_err(|_| bad_input(format!("{}: column {}: `{t}` is not a number", at(), i + 1)))
+    };
+    let run = text(0)?.parse::<u64>().map_err(|_| {
+        bad_input(format!(
+            "{}: `{}` is not a run number",
+            at(),
+            text(0).unwrap_or("")
+        ))
+    })?;
+    let p = parameters;
+    let values = (1..=p)
+        .map(|i| number(i).map(|v| v.unwrap_or(f64::NAN)))
+        .collect::<anyhow::Result<Vec<f64>>>()?;
+    let status = status_of(rec.get(p + 1).unwrap_or_default()).ok_or_else(|| {
+        bad_input(format!(
+            "{}: status `{}` is not one of ok, not-fully-open, failed",
+            at(),
+            text(p + 1).unwrap_or("")
+        ))
+    })?;
+    let error = text(p + 8)?;
+    Ok(McRun {
+        run,
+        values,
+        status,
+        peak_riser_load_n: number(p + 2)?,
+        time_of_peak_s: number(p + 3)?,
+        time_to_full_open_s: number(p + 4)?,
+        altitude_loss_m: number(p + 5)?,
+        knacke_load_n: number(p + 6)?,
+        end_reason: None,
+        rate_term_peak: false,
+        startup_transient: false,
+        error: (!error.is_empty()).then(|| error.to_string()),
+    })
+}
+
+pub fn merge(a: &MergeArgs) -> anyhow::Result<()> {
+    let mut input_files = Vec::new();
+    for d in &a.dirs {
+        input_files.push(d.join("runs.csv"));
+        input_files.push(d.join("summary.json"));
+    }
+    let inputs: Vec<&std::path::Path> = input_files.iter().map(|p| p.as_path()).collect();
+    ResultFolder::check(&a.out, &FILES, &inputs)?;
+    let existed = a.out.exists();
+    let result = merge_study(a, &inputs);
+    if result.is_err() {
+        if !existed {
+            // Created for this merge and left empty by it (the staged runs.csv is removed).
+            let _ = std::fs::remove_dir(&a.out);
+        }
+        let removed = ResultFolder::discard_stale(&a.out, &FILES);
+        if !removed.is_empty() {
+            warn(&format!(
+                "removed the results of an earlier study from {} (runs.csv, summary.json, peak_riser_load.svg), which this failed merge would otherwise leave looking like its own",
+                a.out.display()
+            ));
+        }
+    }
+    result
+}
+
+fn merge_study(a: &MergeArgs, inputs: &[&std::path::Path]) -> anyhow::Result<()> {
+    let chunks = check_chunks(
+        a.dirs
+            .iter()
+            .map(|d| read_chunk(d))
+            .collect::<anyhow::Result<Vec<_>>>()?,
+    )?;
+    let meta = chunks[0].meta.clone();
+    memory_plan(meta.runs_total, "merging --runs")?;
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", a.out.display()))?;
+    let mut staged = StagedFile::create(&a.out.join("runs.csv"), inputs)?;
+    let mut acc = McAccumulator::default();
+    let mut header: Option<(csv::ByteRecord, PathBuf)> = None;
+    let mut first_error: Option<String> = None;
+    for c in &chunks {
+        let path = c.dir.join("runs.csv");
+        let name = path.display().to_string();
+        let file = std::fs::File::open(&path)
+            .map_err(|e| bad_input(format!("{name}: cannot read: {e}")))?;
+        let mut rdr = csv::Reader::from_reader(std::io::BufReader::new(file));
+        let h = rdr
+            .byte_headers()
+            .map_err(|e| bad_input(format!("{name}: {e}")))?
+            .clone();
+        let mut out = csv::Writer::from_writer(Vec::new());
+        match &header {
+            None => {
+                let expected: Vec<String> = c.summary["parameters"]
+                    .as_array()
+                    .map(|p| {
+                        p.iter()
+                            .filter_map(|x| x.as_str().map(String::from))
+                            .collect()
+                    })
+                    .unwrap_or_default();
+                let want = csv_header(&expected.iter().map(String::as_str).collect::<Vec<_>>());
+                if h.iter().ne(want.iter().map(|s| s.as_bytes())) {
+                    return Err(bad_input(format!(
+                        "{name}: the header is not that of runs.csv for the dispersions {}",
+                        expected.join(", ")
+                    )));
+                }
+                out.write_byte_record(&h)?;
+                header = Some((h.clone(), path.clone()));
+            }
+            Some((h0, p0)) if *h0 != h => {
+                return Err(bad_input(format!(
+                    "{name}: the header differs from that of {}",
+                    p0.display()
+                )));
+            }
+            Some(_) => {}
+        }
+        let parameters = h.len() - 9;
+        let mut expected = c.meta.first_run;
+        let mut batch: Vec<McRun> = Vec::with_capacity(MERGE_BATCH);
+        let mut rec = csv::ByteRecord::new();
+        loop {
+            let more = rdr
+                .read_byte_record(&mut rec)
+                .map_err(|e| bad_input(format!("{name}: {e}")))?;
+            if !more {
+                break;
+            }
+            let line = rec.position().map(|p| p.line()).unwrap_or(0);
+            let at = || format!("{name}: line {line}");
+            let r = parse_row(&rec, parameters, &at)?;
+            if r.run != expected {
+                return Err(bad_input(format!(
+                    "{}: run {} where run {expected} was expected (chunk {}/{} holds runs {}..{} in order)",
+                    at(),
+                    r.run,
+                    c.meta.index,
+                    c.meta.count,
+                    c.meta.first_run,
+                    c.meta.end_run
+                )));
+            }
+            if r.run >= c.meta.end_run {
+                return Err(bad_input(format!(
+                    "{}: run {} is beyond the chunk's runs {}..{}",
+                    at(),
+                    r.run,
+                    c.meta.first_run,
+                    c.meta.end_run
+                )));
+            }
+            expected += 1;
+            if first_error.is_none() {
+                first_error = r.error.clone();
+            }
+            out.write_byte_record(&rec)?;
+            batch.push(r);
+            if batch.len() == MERGE_BATCH {
+                acc.add(&batch);
+                batch.clear();
+                staged.write(
+                    &std::mem::replace(&mut out, csv::Writer::from_writer(Vec::new()))
+                        .into_inner()?,
+                )?;
+            }
+        }
+        acc.add(&batch);
+        staged.write(&out.into_inner()?)?;
+        if expected != c.meta.end_run {
+            return Err(bad_input(format!(
+                "{name}: {} runs where chunk {}/{} has {} (runs {}..{}): the file is incomplete",
+                expected - c.meta.first_run,
+                c.meta.index,
+                c.meta.count,
+                c.meta.end_run - c.meta.first_run,
+                c.meta.first_run,
+                c.meta.end_run
+            )));
+        }
+    }
+    // The per-run flags are not in runs.csv: their counts add up over the chunks.
+    let mut stats = acc.statistics();
+    let count = |key: &str| -> u64 {
+        chunks
+            .iter()
+            .map(|c| c.summary[key].as_u64().unwrap_or(0))
+            .sum()
+    };
+    stats.runs_rate_term_peak = count("runs_rate_term_peak");
+    stats.runs_startup_transient = count("runs_startup_transient");
+    let first = &chunks[0].summary;
+    if stats.runs_ok == 0 {
+        return Err(none_fully_open(
+            first["deck"].as_str().unwrap_or_default(),
+            &stats,
+            first_error,
+        ));
+    }
+    ensure_finite(&stats)?;
+    let mut v = first.clone();
+    let o = v
+        .as_object_mut()
+        .ok_or_else(|| anyhow::anyhow!("the chunk summary is not a JSON object"))?;
+    o.remove("chunk");
+    if let serde_json::Value::Object(s) = serde_json::to_value(&stats)? {
+        for (k, x) in s {
+            o.insert(k, x);
+        }
+    }
+    // The study's warnings, then those of the merged accounting (as a single run orders them).
+    let tags = count_warning_tags();
+    let details = o
+        .get("warning_details")
+        .and_then(|d| d.as_array())
+        .cloned()
+        .unwrap_or_default();
+    let sentences = o
+        .get("warnings")
+        .and_then(|d| d.as_array())
+        .cloned()
+        .unwrap_or_default();
+    if details.len() != sentences.len() {
+        return Err(bad_input(format!(
+            "{}: `warnings` and `warning_details` do not match",
+            chunks[0].dir.join("summary.json").display()
+        )));
+    }
+    let (mut details, mut sentences): (Vec<_>, Vec<_>) = details
+        .into_iter()
+        .zip(sentences)
+        .filter(|(d, _)| !d.get("warning").is_some_and(|t| tags.contains(t)))
+        .unzip();
+    let merged_warnings = count_warnings(&stats);
+    for w in &merged_warnings {
+        details.push(serde_json::to_value(w)?);
+        sentences.push(render::warning(w).into());
+    }
+    o.insert("warning_details".into(), details.into());
+    o.insert("warnings".into(), sentences.clone().into());
+    let mut folder = ResultFolder::new(&a.out);
+    folder.add("summary.json", serde_json::to_string_pretty(&v)? + "\n");
+    if let Some(p) = &stats.peak_riser_load_n {
+        folder.add(
+            "peak_riser_load.svg",
+            histogram(
+                &format!(
+                    "Peak riser load, {} fully open runs of {} (seed {})",
+                    stats.runs_ok, stats.runs, meta.seed
+                ),
+                &meta.title,
+                acc.peaks(),
+                p,
+            ),
+        );
+    }
+    staged.commit()?;
+    folder.commit(inputs)?;
+    if a.json {
+        return print_json(&v);
+    }
+    let parameters: Vec<String> = v["parameters"]
+        .as_array()
+        .map(|p| {
+            p.iter()
+                .filter_map(|x| x.as_str().map(String::from))
+                .collect()
+        })
+        .unwrap_or_default();
+    print_out(&render_statistics(
+        meta.seed,
+        &meta.method.to_string(),
+        &parameters,
+        &stats,
+    ))?;
+    for s in sentences {
+        if let Some(s) = s.as_str() {
+            warn(s);
+        }
+    }
+    Ok(())
 }
