@@ -44,6 +44,8 @@ enum Command {
     Simulate(commands::simulate::Args),
     /// Monte Carlo dispersion of the opening (deck [montecarlo] table)
     Montecarlo(commands::montecarlo::Args),
+    /// Merge the chunks of a Monte Carlo study (montecarlo --chunk K/M) into the whole study
+    MontecarloMerge(commands::montecarlo::MergeArgs),
     /// One self-contained HTML page with everything about a case (index.html in --out)
     Report(commands::report::Args),
 }
@@ -68,6 +70,7 @@ fn main() -> ExitCode {
         Command::Loads(a) => commands::loads::run(a),
         Command::Simulate(a) => commands::simulate::run(a),
         Command::Montecarlo(a) => commands::montecarlo::run(a),
+        Command::MontecarloMerge(a) => commands::montecarlo::merge(a),
         Command::Report(a) => commands::report::run(a),
     };
     match result {
