@@ -83,9 +83,9 @@ def simulate(deck: DeckLike, method: Optional[str] = None) -> Dict[str, Any]:
     Returns ``{"history": {column: ndarray}, "summary": dict}``. The history's keys are the
     columns of ``history.csv`` (``time_s``, ``speed_m_s``, ``path_angle_deg``, ``altitude_m``,
     ``x_m``, ``drag_area_m2``, ``filling_radius_m``, ``added_mass_axial_kg``, ...,
-    ``riser_load_n``, ``deceleration_g``; a term the method does not have is left out, and
-    ``riser_length_m`` is added for two bodies), float64 arrays of one length, every time from
-    line stretch. The summary is the document of ``paramass simulate DECK --json`` (peaks with
+    ``riser_load_n``, ``deceleration_g``; a term the method does not have is left out, one it
+    has at some samples only is NaN at the others, and ``riser_length_m`` is added for two
+    bodies), float64 arrays of one length, every time from line stretch. The summary is the document of ``paramass simulate DECK --json`` (peaks with
     their times, events, end of run, assumptions, warnings), without its list of files.
 
     ``method`` overrides the deck's ``dynamics.method`` (``none``, ``drag-area``,

@@ -200,9 +200,11 @@ fn _added_mass<'py>(
         )));
     }
     let formulation = match (formulation, method) {
-        ("open", Some(m)) => return Err(PyValueError::new_err(format!(
+        ("open", Some(m)) => {
+            return Err(PyValueError::new_err(format!(
             "method={m:?} does not apply to formulation=\"open\" (it sets the closed-body method)"
-        ))),
+        )))
+        }
         ("open", None) => FormulationChoice::Open,
         ("auto" | "closed", Some("source")) => FormulationChoice::ClosedSource,
         ("closed", None | Some("direct")) | ("auto", Some("direct")) => {
