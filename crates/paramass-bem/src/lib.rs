@@ -23,6 +23,7 @@ pub use problem::{
 };
 pub use solve::SolverChoice;
 pub mod convergence;
+pub mod galerkin;
 pub mod open_shell;
 pub mod problem;
 pub mod symmetry;

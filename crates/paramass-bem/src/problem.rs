@@ -31,6 +31,7 @@ use serde::Serialize;
 
 use crate::axisym::{self, AxisymError, AxisymOptions, Meridian};
 use crate::formulation::{self, BemError, Formulation, Options, Progress};
+use crate::galerkin::{self, GalerkinOptions};
 use crate::mesh::{diagnose, Mesh, MeshError};
 use crate::open_shell::{self, EdgeTreatment, OpenShellError};
 use crate::solve::{self, GmresOptions, SolverChoice, SolverUsed};
@@ -56,8 +57,12 @@ pub enum FormulationChoice {
     ClosedDirect,
     /// Closed body, source distribution (paper eq. 5).
     ClosedSource,
-    /// Open doublet sheet (a closed mesh then carries its enclosed fluid too).
+    /// Open doublet sheet (a closed mesh then carries its enclosed fluid too): the Galerkin
+    /// sheet ([`crate::galerkin`]) unless a cyclic symmetry sends it to the circulant
+    /// constant-doublet solver.
     Open,
+    /// Open doublet sheet with constant doublets (vortex rings) and the free-edge inset.
+    OpenConstant,
 }
 
 /// Which symmetry to exploit.
@@ -128,6 +133,8 @@ pub enum Method {
     ClosedSource,
     /// Open doublet sheet (constant doublets = vortex rings, free-edge inset).
     OpenDoublet,
+    /// Open doublet sheet, Galerkin (Maue form), `sqrt(d)`-weighted linear elements.
+    OpenGalerkin,
     /// Axisymmetric ring elements (closed body: direct; shell: Galerkin doublet sheet).
     Axisymmetric,
 }
@@ -139,6 +146,7 @@ impl Method {
             Method::ClosedDirect => "closed-direct",
             Method::ClosedSource => "closed-source",
             Method::OpenDoublet => "open-doublet",
+            Method::OpenGalerkin => "open-galerkin",
             Method::Axisymmetric => "axisymmetric",
         }
     }
@@ -227,6 +235,10 @@ impl From<OpenShellError> for BemError {
 /// mesh stored in single precision (STL) is symmetric to about `1e-7` of its size.
 pub const DETECT_TOLERANCE: f64 = 1e-5;
 
+/// A mesh with a detected cyclic symmetry and more vertices than this goes to the circulant
+/// constant-doublet solver instead of the dense Galerkin sheet.
+pub const GALERKIN_MAX_SYMMETRIC_UNKNOWNS: usize = 4000;
+
 /// Largest cyclic order the automatic detection tries.
 pub const DETECT_MAX_ORDER: usize = 720;
 
@@ -262,6 +274,12 @@ pub fn memory_plan(
         Method::OpenDoublet => {
             solve::memory_estimate(panels, 6, SolverUsed::Lu, &GmresOptions::default())
         }
+        // Unknowns: at most one per vertex, at most `panels + 2 sqrt(panels) + 2` vertices
+        // for a sheet of quadrilaterals; triangles: two per quadrilateral.
+        Method::OpenGalerkin => galerkin::memory_estimate(
+            panels.saturating_add(2 * (panels as f64).sqrt() as usize + 2),
+            panels.saturating_mul(2),
+        ),
         Method::ClosedDirect | Method::ClosedSource => {
             solve::memory_estimate(panels, 6, solver.resolve(panels), &GmresOptions::default())
         }
@@ -379,7 +397,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                 Method::ClosedSource
             }
         }
-        FormulationChoice::Open => {
+        FormulationChoice::Open | FormulationChoice::OpenConstant => {
             if topo.is_near_closed() {
                 warnings.push(format!(
                     "the mesh looks like a closed body with a hole ({} free edges, free-edge length {:.3} x sqrt(area)); solved as an open sheet as asked",
@@ -410,11 +428,35 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
         }
         SymmetryChoice::Auto => None,
     };
+    // The Galerkin sheet for open meshes, unless a cyclic symmetry was given, or was detected
+    // on a mesh whose Galerkin system would be large (the circulant constant-doublet solver is
+    // then orders of magnitude faster), or constant doublets were asked for.
+    let method = if method == Method::OpenDoublet
+        && !closed
+        && opts.formulation != FormulationChoice::OpenConstant
+        && match (&sym, opts.symmetry) {
+            (None, _) => true,
+            (Some(_), SymmetryChoice::Cyclic(_)) => false,
+            (Some(_), _) => mesh.vertices.len() <= GALERKIN_MAX_SYMMETRIC_UNKNOWNS,
+        } {
+        Method::OpenGalerkin
+    } else {
+        method
+    };
+    let sym = if method == Method::OpenGalerkin {
+        None
+    } else {
+        sym
+    };
     let order = match (&sym, method) {
         (Some(s), Method::OpenDoublet) => s.order,
         _ => 1,
     };
-    let need = memory_plan(n, method, opts.solver, order);
+    let need = if method == Method::OpenGalerkin {
+        galerkin::memory_estimate(mesh.vertices.len(), 2 * n)
+    } else {
+        memory_plan(n, method, opts.solver, order)
+    };
     solve::check_memory(
         &format!("solving {n} panels ({})", method.label()),
         need,
@@ -462,6 +504,40 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                     unknown: s.potential,
                     unknown_name: "potential",
                     source_strength: s.source_strength,
+                }),
+            }
+        }
+        Method::OpenGalerkin => {
+            let s = galerkin::solve_galerkin(
+                &local,
+                opts.density,
+                DVec3::ZERO,
+                &GalerkinOptions::default(),
+                opts.memory_limit,
+            )?;
+            Solution {
+                added_mass: s.added_mass,
+                reference_point: opts.reference_point,
+                density: opts.density,
+                method,
+                solver: "lu",
+                iterations: 0,
+                symmetry: None,
+                panels: n,
+                vertices: mesh.vertices.len(),
+                free_edges: s.free_edges,
+                volume_m3: mesh.signed_volume(),
+                area_m2: mesh.area(),
+                memory_bytes: s.memory_bytes,
+                assembly_time_s: s.assembly_time_s,
+                solve_time_s: s.solve_time_s,
+                error_estimate: None,
+                warnings: Vec::new(),
+                fields: Some(Fields {
+                    normal_velocity: s.normal_velocity,
+                    unknown: s.doublet,
+                    unknown_name: "doublet_strength",
+                    source_strength: None,
                 }),
             }
         }

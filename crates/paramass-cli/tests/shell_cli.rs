@@ -128,7 +128,9 @@ fn canopy_stl_round_trip_goes_to_the_open_shell_solver() {
         "1",
         "--json",
     ]);
-    assert_eq!(v["formulation"], "open-doublet");
+    // small enough for the dense Galerkin sheet (the circulant constant-doublet solver takes
+    // large symmetric meshes)
+    assert_eq!(v["formulation"], "open-galerkin");
     assert!(l(&v, 0, 0) > 0.0 && l(&v, 1, 1) > 0.0);
 }
 

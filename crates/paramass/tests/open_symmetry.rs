@@ -454,7 +454,7 @@ fn probe_numbers() {
 #[test]
 fn symmetry_of_a_gored_canopy_stl_is_detected_and_used() {
     use paramass_bem::mesh::io::{parse_mesh, write_stl_binary, Format};
-    use paramass_bem::{solve, Body, SolveOptions, SymmetryChoice};
+    use paramass_bem::{solve, Body, FormulationChoice, SolveOptions, SymmetryChoice};
     let canopy = InflatedCanopy {
         nominal_diameter_m: 2.0,
         dp_over_d0: 0.7,
@@ -470,7 +470,13 @@ fn symmetry_of_a_gored_canopy_stl_is_detected_and_used() {
     let stl = parse_mesh(&write_stl_binary(&mesh), Format::Stl, "canopy.stl").unwrap();
     assert_eq!(stl.len(), 2 * mesh.len());
     let body = Body::Mesh(stl);
-    let auto = solve(&body, &SolveOptions::default()).unwrap();
+    // Constant doublets asked for: a mesh this small would otherwise go to the dense Galerkin
+    // sheet, which does not use the symmetry.
+    let constant = SolveOptions {
+        formulation: FormulationChoice::OpenConstant,
+        ..Default::default()
+    };
+    let auto = solve(&body, &constant).unwrap();
     let sym = auto.symmetry.expect("symmetry detected");
     assert_eq!(sym.order, 20);
     assert!(sym.detected);
@@ -479,7 +485,7 @@ fn symmetry_of_a_gored_canopy_stl_is_detected_and_used() {
         &body,
         &SolveOptions {
             symmetry: SymmetryChoice::None,
-            ..Default::default()
+            ..constant
         },
     )
     .unwrap();

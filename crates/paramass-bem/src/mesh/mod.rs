@@ -12,6 +12,7 @@
 //! correctly oriented closed mesh is positive.
 
 pub mod diagnose;
+pub mod families;
 pub mod generate;
 pub mod io;
 

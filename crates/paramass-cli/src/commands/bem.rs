@@ -770,6 +770,7 @@ fn emit(
             SolvedBy::ClosedDirect => "direct",
             SolvedBy::ClosedSource => "source",
             SolvedBy::OpenDoublet => "constant doublets (vortex rings)",
+            SolvedBy::OpenGalerkin => "Galerkin doublet sheet, sqrt(d)-weighted linear elements",
             SolvedBy::Axisymmetric => "ring elements, Fourier modes m = 0, 1",
         },
         formulation: sol.method.label(),

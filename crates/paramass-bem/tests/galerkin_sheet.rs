@@ -1,0 +1,183 @@
+//! The Galerkin doublet sheet (`paramass_bem::galerkin`) on the mesh families of
+//! `paramass_bem::mesh::families` against independent oracles: the disk (Lamb: `8/3 rho a^3`,
+//! `16/45 rho a^5`), the elliptic disk (`(4/3) pi rho a b^2 / E(e)`, Lamb's ellipsoid formulas
+//! in the thin limit) and spherical caps (the axisymmetric Galerkin sheet on 64 graded
+//! elements). Cheap cases by default (a few hundred panels); the full study at about 3000
+//! panels is `#[ignore]`d (`cargo test -p paramass-bem --release --test galerkin_sheet --
+//! --ignored`).
+
+use glam::DVec3;
+use paramass_bem::galerkin::{solve_galerkin, Basis, GalerkinOptions};
+use paramass_bem::mesh::families::{exact_diagonal, sheet_mesh, sheets, Family, Sheet};
+use paramass_bem::{solve, Body, Method, SolveOptions};
+
+/// Largest relative error over the nonzero diagonal entries.
+fn worst(m: &[[f64; 6]; 6], exact: &[f64; 6]) -> (f64, usize) {
+    let mut w = (0.0, 0);
+    for i in 0..6 {
+        if exact[i].abs() > 1e-9 {
+            let e = (m[i][i] / exact[i] - 1.0).abs();
+            if e > w.0 {
+                w = (e, i);
+            }
+        }
+    }
+    w
+}
+
+fn galerkin(sheet: Sheet, family: Family, panels: usize) -> [[f64; 6]; 6] {
+    let mesh = sheet_mesh(sheet, family, panels, 11).unwrap();
+    solve_galerkin(&mesh, 1.0, DVec3::ZERO, &GalerkinOptions::default(), None)
+        .unwrap()
+        .added_mass
+        .m
+}
+
+/// Disk meshed four ways (structured quads, structured triangles, Delaunay, a clipped
+/// Cartesian grid with rim slivers) at about 400 panels: every nonzero diagonal entry within
+/// 0.25 % (measured at about 800 panels: at most 0.11 %; the constant-doublet solver is 0.3 %
+/// to 4.3 % off on the same meshes).
+#[test]
+fn disk_on_four_families() {
+    let exact = exact_diagonal(Sheet::Disk { a: 1.0 });
+    for f in [
+        Family::QuadUniform,
+        Family::TriUniform,
+        Family::Delaunay,
+        Family::CartesianSnapped,
+    ] {
+        let m = galerkin(Sheet::Disk { a: 1.0 }, f, 400);
+        let (e, i) = worst(&m, &exact);
+        assert!(
+            e < 2.5e-3,
+            "{}: entry {} off by {:.3} %",
+            f.name(),
+            i + 1,
+            100.0 * e
+        );
+        // the entries that vanish for a flat disk about its centre
+        for k in [1, 2, 3] {
+            assert!(
+                m[k][k].abs() < 1e-9,
+                "{}: lambda{k}{k} = {}",
+                f.name(),
+                m[k][k]
+            );
+        }
+    }
+}
+
+/// The 4:1 elliptic disk on a graded Delaunay mesh: broadside and both rotations within 0.3 %.
+#[test]
+fn elliptic_disk_4_to_1() {
+    let sheet = Sheet::Ellipse { a: 1.0, b: 0.25 };
+    let m = galerkin(sheet, Family::DelaunayGraded, 500);
+    let (e, i) = worst(&m, &exact_diagonal(sheet));
+    assert!(e < 3e-3, "entry {} off by {:.3} %", i + 1, 100.0 * e);
+}
+
+/// A 90-degree spherical cap (Delaunay) against the axisymmetric oracle: within 0.8 % at 500
+/// panels (the faceting of the curved sheet is most of it; it falls like h^2).
+#[test]
+fn cap_against_the_axisymmetric_path() {
+    let sheet = Sheet::Cap {
+        r: 1.0,
+        alpha: std::f64::consts::PI / 4.0,
+    };
+    let m = galerkin(sheet, Family::Delaunay, 500);
+    let (e, i) = worst(&m, &exact_diagonal(sheet));
+    assert!(e < 8e-3, "entry {} off by {:.3} %", i + 1, 100.0 * e);
+}
+
+/// The linear space (zero on the rim) is nested under subdivision, so its added mass grows
+/// towards the exact value from below (the Galerkin energy bound), and the `sqrt(d)`-weighted
+/// space is far closer at the same mesh.
+#[test]
+fn energy_bound_and_weighting() {
+    let exact = 8.0 / 3.0;
+    let coarse = sheet_mesh(Sheet::Disk { a: 1.0 }, Family::QuadUniform, 150, 1).unwrap();
+    let fine = sheet_mesh(Sheet::Disk { a: 1.0 }, Family::QuadUniform, 600, 1).unwrap();
+    let lin = GalerkinOptions {
+        basis: Basis::Linear,
+        ..Default::default()
+    };
+    let l_c = solve_galerkin(&coarse, 1.0, DVec3::ZERO, &lin, None).unwrap();
+    let l_f = solve_galerkin(&fine, 1.0, DVec3::ZERO, &lin, None).unwrap();
+    let w_c = solve_galerkin(
+        &coarse,
+        1.0,
+        DVec3::ZERO,
+        &GalerkinOptions {
+            rim_correction: false,
+            ..Default::default()
+        },
+        None,
+    )
+    .unwrap();
+    let (a, b) = (l_c.added_mass.m[0][0], l_f.added_mass.m[0][0]);
+    assert!(a < b && b < exact, "{a} {b}");
+    let w = w_c.added_mass.m[0][0];
+    assert!(w < exact && w > a, "{w} vs linear {a}");
+    // symmetric by construction
+    let m = w_c.added_mass.m;
+    for i in 0..6 {
+        for j in 0..6 {
+            assert!((m[i][j] - m[j][i]).abs() <= 1e-12 * m[0][0]);
+        }
+    }
+}
+
+/// `paramass_bem::solve` sends an open user mesh without symmetry to the Galerkin sheet, and
+/// moves the result to the reference point exactly.
+#[test]
+fn the_entry_point_uses_the_galerkin_sheet() {
+    let mesh = sheet_mesh(Sheet::Disk { a: 1.0 }, Family::Delaunay, 300, 3).unwrap();
+    let p = DVec3::new(0.3, -0.2, 0.1);
+    let sol = solve(
+        &Body::Mesh(mesh.clone()),
+        &SolveOptions {
+            reference_point: p,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(sol.method, Method::OpenGalerkin);
+    let about_centre = solve_galerkin(&mesh, 1.0, DVec3::ZERO, &GalerkinOptions::default(), None)
+        .unwrap()
+        .added_mass
+        .transfer(p);
+    for i in 0..6 {
+        for j in 0..6 {
+            assert!(
+                (sol.added_mass.m[i][j] - about_centre.m[i][j]).abs()
+                    <= 1e-9 * about_centre.m[0][0].abs().max(1.0),
+                "{i} {j}"
+            );
+        }
+    }
+}
+
+/// Every sheet on every family at about 3000 panels: every nonzero diagonal entry within 0.5 %
+/// of the exact value. Heavy (66 solves, several minutes): run with `--ignored`.
+#[test]
+#[ignore]
+fn every_family_at_3000_panels() {
+    let mut failures = Vec::new();
+    for (name, sheet) in sheets() {
+        let exact = exact_diagonal(sheet);
+        for f in Family::ALL {
+            let m = galerkin(sheet, f, 3000);
+            let (e, i) = worst(&m, &exact);
+            println!(
+                "{name} {}: worst {:.3} % (entry {})",
+                f.name(),
+                100.0 * e,
+                i + 1
+            );
+            if e > 5e-3 {
+                failures.push(format!("{name} {}: {:.3} %", f.name(), 100.0 * e));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
