@@ -226,6 +226,30 @@ fn the_dynamics_example_page_holds_every_section_and_nothing_from_outside() {
             "{p} on every histogram"
         );
     }
+    // Curves are told apart by their dash pattern too, not by colour alone.
+    for f in &figs {
+        for panel in f.split("<g class=\"panel\">").skip(1) {
+            let dashes: Vec<&str> = panel
+                .split("<g class=\"series\"")
+                .skip(1)
+                .map(|g| {
+                    let head = &g[..g.find('>').unwrap()];
+                    head.split("stroke-dasharray=\"")
+                        .nth(1)
+                        .map(|d| &d[..d.find('"').unwrap()])
+                        .unwrap_or("solid")
+                })
+                .collect();
+            let mut distinct = dashes.clone();
+            distinct.sort();
+            distinct.dedup();
+            assert_eq!(
+                distinct.len(),
+                dashes.len(),
+                "same dash pattern twice: {dashes:?}"
+            );
+        }
+    }
     // Traceable when printed.
     assert!(html.contains("paramass 0.1.0"));
     assert!(html.contains("2023-11-14 22:13 UTC"));
