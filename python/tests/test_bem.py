@@ -144,14 +144,20 @@ def test_bad_meshes_raise_mesh_error(tmp_path: Path) -> None:
 
 
 def test_open_shell_and_symmetry(cli, tmp_path: Path) -> None:
-    stl = tmp_path / "canopy.stl"
-    cli.run("canopy", "--d0", "1", "--gores", "8", "--bulge", "0.2", "--stl", stl)
-    v, f = paramass.read_mesh(stl)
-    assert f.shape[1] == 3
-    m, rep = paramass.added_mass(v, f, rho=1.0, source=str(stl))
-    want = cli.json("bem", "--mesh", stl, "--rho", "1")
-    assert rep["symmetry"] == want["symmetry"] and rep["symmetry"]["kind"] == "cyclic"
-    assert np.allclose(m, np.array(want["added_mass"]), rtol=1e-12, atol=1e-14)
+    # A small gored canopy goes to the dense Galerkin sheet, a large one (more than 4000
+    # vertices) with its detected cyclic symmetry to the block-circulant solver: both as the CLI.
+    for gores, formulation, symmetry in [(8, "open-galerkin", None), (20, "open-doublet", "cyclic")]:
+        stl = tmp_path / f"canopy{gores}.stl"
+        res = "10" if gores == 8 else "30"  # 1201 and 10 801 vertices
+        cli.run("canopy", "--d0", "1", "--gores", str(gores), "--bulge", "0.2", "--resolution", res, "--stl", stl)
+        v, f = paramass.read_mesh(stl)
+        assert f.shape[1] == 3
+        m, rep = paramass.added_mass(v, f, rho=1.0, source=str(stl))
+        want = cli.json("bem", "--mesh", stl, "--rho", "1")
+        assert rep["formulation"] == want["formulation"] == formulation
+        assert rep["symmetry"] == want["symmetry"]
+        assert (rep["symmetry"] or {}).get("kind") == symmetry
+        assert np.allclose(m, np.array(want["added_mass"]), rtol=1e-12, atol=1e-14)
 
 
 def test_ctrl_c_stops_a_long_solve() -> None:
