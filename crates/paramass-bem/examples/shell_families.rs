@@ -30,13 +30,14 @@ fn main() {
                 let t = std::time::Instant::now();
                 let mut extra = String::new();
                 let am = match m {
-                    "galerkin" | "linear" | "nocorr" => {
+                    "galerkin" | "linear" | "nocorr" | "noface" => {
                         let basis = if m == "linear" {
                             Basis::Linear
                         } else {
                             Basis::EdgeWeighted
                         };
-                        let rim_correction = m == "galerkin";
+                        let rim_correction = m == "galerkin" || m == "noface";
+                        let faceting_correction = m == "galerkin";
                         let s = solve_galerkin(
                             &mesh,
                             1.0,
@@ -44,6 +45,7 @@ fn main() {
                             &GalerkinOptions {
                                 basis,
                                 rim_correction,
+                                faceting_correction,
                                 ..Default::default()
                             },
                             None,
@@ -65,8 +67,25 @@ fn main() {
                                     }
                                 })
                                 .collect();
+                            let fac: Vec<String> = (0..6)
+                                .map(|i| {
+                                    format!("{:.3e}", s.faceting[i][i] / d(i).abs().max(1e-300))
+                                })
+                                .collect();
+                            let chk: Vec<String> = (0..6)
+                                .map(|i| {
+                                    format!(
+                                        "{:.1e}",
+                                        s.faceting_flat_energy[i]
+                                            / (d(i) - s.rim.matrix[i][i]).abs().max(1e-300)
+                                            - 1.0
+                                    )
+                                })
+                                .collect();
                             extra = format!(
-                                " EST {} {} {:.3e} {:.3e} {:.3} {} {}",
+                                " FAC {} CHK {} EST {} {} {:.3e} {:.3e} {:.3} {} {}",
+                                fac.join(","),
+                                chk.join(","),
                                 name,
                                 f.name(),
                                 s.measures.facet,

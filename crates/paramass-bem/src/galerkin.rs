@@ -57,6 +57,8 @@ use crate::mesh::Mesh;
 use crate::open_shell::{free_edges, generalised_normal, validate_sheet, OpenShellError};
 use crate::solve::lu_solve;
 
+mod facet;
+
 /// The discrete space of the doublet density.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Basis {
@@ -112,6 +114,9 @@ pub struct GalerkinOptions {
     /// Add the first-order effect of the smooth free edge through the mesh's free-edge
     /// vertices ([`RimCorrection`]; weighted basis only).
     pub rim_correction: bool,
+    /// Add the first-order change from the flat triangles to the curved surface through the
+    /// vertices (`facet` module; zero for a flat sheet).
+    pub faceting_correction: bool,
 }
 
 impl Default for GalerkinOptions {
@@ -120,6 +125,7 @@ impl Default for GalerkinOptions {
             basis: Basis::default(),
             quadrature: Quadrature::default(),
             rim_correction: true,
+            faceting_correction: true,
         }
     }
 }
@@ -164,6 +170,13 @@ pub struct GalerkinSolution {
     pub unknowns: usize,
     /// The chord-to-curve correction of the free edges (included in `added_mass`).
     pub rim: RimCorrection,
+    /// The first-order change of the matrix from the flat triangles to the curved surface
+    /// through the vertices (`facet` module; included in `added_mass` when
+    /// [`GalerkinOptions::faceting_correction`]).
+    pub faceting: [[f64; 6]; 6],
+    /// `rho E_jj`, the flat-geometry energy of each mode by the faceting quadrature (a check
+    /// of that quadrature against `lambda_jj` without the rim correction).
+    pub faceting_flat_energy: [f64; 6],
     /// Mesh measures that drive the error estimate.
     pub measures: MeshMeasures,
     /// Triangles after splitting quadrilaterals.
@@ -210,6 +223,8 @@ struct Tri {
     grad_d: DVec3,
     /// Source panel of the input mesh.
     panel: usize,
+    /// Mesh vertex of each corner.
+    vid: [usize; 3],
 }
 
 /// Quadrature data of one point of a triangle: position, the weighted surface curls of the
@@ -824,6 +839,7 @@ fn build(mesh: &Mesh, basis: Basis) -> (Vec<Tri>, usize, usize) {
                 grad,
                 grad_d,
                 panel: pi,
+                vid: t,
             });
         }
     }
@@ -963,6 +979,15 @@ pub fn solve_galerkin(
     }
     let x = lu_solve(a, nd, &b)?;
     let solve_time_s = t1.elapsed().as_secs_f64();
+    let (faceting, faceting_flat_energy) = facet::faceting_change(
+        &tris,
+        mesh.vertices.len(),
+        &x,
+        &q,
+        basis,
+        rho,
+        reference_point,
+    );
     let mut m = [[0.0; 6]; 6];
     let rim = if basis == Basis::EdgeWeighted && opts.rim_correction {
         rim_correction(mesh, &tris, &dofs_of_vertices(mesh, &tris), &x, rho)
@@ -975,7 +1000,13 @@ pub fn solve_galerkin(
             for i in 0..nd {
                 s += b[(i, r)] * x[(i, c)];
             }
-            *v = rho * s + rim.matrix[r][c];
+            *v = rho * s
+                + rim.matrix[r][c]
+                + if opts.faceting_correction {
+                    faceting[r][c]
+                } else {
+                    0.0
+                };
         }
     }
     // Density at the input panels' centroids (area-weighted over their triangles).
@@ -1014,6 +1045,8 @@ pub fn solve_galerkin(
         unknowns: nd,
         triangles: nt,
         rim,
+        faceting,
+        faceting_flat_energy,
         measures: mesh_measures(&tris, mesh),
         free_edges: report.free_edges,
         assembly_time_s,
@@ -1064,6 +1097,7 @@ mod tests {
             grad,
             grad_d: grad[2] * 0.8,
             panel: 0,
+            vid: [0, 1, 2],
         };
         let x = DVec3::new(0.4, 0.3, 0.05);
         let g = |n| (Gauss::new(n, false), Gauss::new(n, true));

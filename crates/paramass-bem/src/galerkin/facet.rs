@@ -1,0 +1,506 @@
+//! The faceting error of a curved sheet, computed: the change of the Galerkin energy when the
+//! flat triangles are replaced by curved (quadratic) ones through the same vertices.
+//!
+//! # Method
+//! The Galerkin added mass is the maximum over the discrete space of the energy functional
+//! `J(mu) = 2 <-g, mu> - <W mu, mu>` (its maximiser is the Galerkin solution and
+//! `rho J(mu_h) = lambda_h`; module docs of [`super`]). When the geometry changes by a small
+//! amount at fixed unknowns, the first-order change of the maximum is the change of `J` at the
+//! fixed maximiser (the envelope theorem; it is the standard first-order shape sensitivity of a
+//! Galerkin energy): `dM_jk = rho [dB_jk + dB_kj - dE_jk]`, `B_jk = <-g_j, mu_k>`,
+//! `E_jk = <W mu_j, mu_k>`, both evaluated once on the flat triangles and once on the curved
+//! ones with the same quadrature, so that most quadrature error cancels in the difference.
+//!
+//! # The curved surface
+//! Vertex normals from a least-squares quadric `z = a x^2 + b x y + c y^2 + d x + e y` through
+//! the vertex and its two rings of neighbours, in the frame of the area-weighted facet normal
+//! (exact for quadric surfaces; for a sphere of radius `R` the slope error is `O(h^3 / R^3)`).
+//! Each edge `a b` gets the midpoint `(x_a + x_b) / 2 + ((x_b - x_a) . (n_b - n_a) / 8) n_ab`
+//! (`n_ab` the mean normal): the quadratic curve through `a` and `b` whose tangents are normal to
+//! `n_a` and `n_b` [derived: for a circle of radius `R`, `n_b - n_a = (x_b - x_a) / R` and the
+//! offset is the sagitta `l^2 / (8 R)`]. The triangle is then the 6-node quadratic triangle
+//! `X(l) = sum_i l_i x_i + 4 sum_(i<j) l_i l_j d_ij`, `d_ij` the midpoint offsets
+//! (Zienkiewicz & Taylor, *The Finite Element Method* vol. 1, sec. 8.8). Unknowns and weight are
+//! the same functions of the barycentric coordinates; surface gradients from the dual basis of
+//! the tangents `X_xi, X_eta`. A flat sheet gives zero.
+//!
+//! # Quadrature
+//! Pairs of triangles sharing a vertex (and each triangle with itself): the outer rule of the
+//! triangle, the inner integral per outer point on the three sub-triangles from the closest
+//! point of the inner triangle (as the assembly's near pairs, without the sinh refinement; the
+//! integrand of the difference is only weakly singular). Pairs within [`MID_RATIO`] diameters:
+//! the product of the triangles' far rules. Farther pairs: one point per triangle with the
+//! triangle's total weighted curls.
+
+use super::*;
+
+/// Pairs whose centroids are closer than this many diameters use product rules in the
+/// faceting estimate; farther ones one point per triangle.
+pub const MID_RATIO: f64 = 4.0;
+
+/// The per-point data of the flat and curved geometry for the six modes.
+#[derive(Clone, Copy)]
+struct ModePoint {
+    x: DVec3,
+    xc: DVec3,
+    /// Weighted curls of the six modes' densities, flat and curved.
+    cf: [DVec3; 6],
+    cc: [DVec3; 6],
+}
+
+/// A triangle's curved geometry: the midpoint offsets of its edges `(0,1), (1,2), (2,0)`.
+#[derive(Clone, Copy)]
+struct Curved {
+    lift: [DVec3; 3],
+}
+
+/// Flat and curved point data at barycentric `l` of `t`: position, the three local basis
+/// functions' curls (unweighted by quadrature, including the `sqrt(d)` weight) and values, and
+/// the area element ratio `J_curved / J_flat`.
+struct Eval {
+    x: DVec3,
+    xc: DVec3,
+    nc: DVec3,
+    curl_f: [DVec3; 3],
+    curl_c: [DVec3; 3],
+    val: [f64; 3],
+    jac: f64,
+}
+
+fn eval(t: &Tri, cv: &Curved, l: [f64; 3], basis: Basis) -> Option<Eval> {
+    let (w, _) = t.weight(l, basis);
+    if w == 0.0 && basis == Basis::EdgeWeighted {
+        return None;
+    }
+    let x = t.point(l);
+    // d(l_k l_{k+1}) / d xi and / d eta, xi = l1, eta = l2, l0 = 1 - xi - eta.
+    let dl_xi = [-1.0, 1.0, 0.0];
+    let dl_eta = [-1.0, 0.0, 1.0];
+    let mut xc = x;
+    let mut t1 = t.v[1] - t.v[0];
+    let mut t2 = t.v[2] - t.v[0];
+    for k in 0..3 {
+        let k1 = (k + 1) % 3;
+        let d = cv.lift[k];
+        xc += d * (4.0 * l[k] * l[k1]);
+        t1 += d * (4.0 * (dl_xi[k] * l[k1] + l[k] * dl_xi[k1]));
+        t2 += d * (4.0 * (dl_eta[k] * l[k1] + l[k] * dl_eta[k1]));
+    }
+    let cr = t1.cross(t2);
+    let jc = cr.length();
+    if jc.is_nan() || jc <= 0.0 {
+        return None;
+    }
+    let nc = cr / jc;
+    let (g11, g12, g22) = (t1.dot(t1), t1.dot(t2), t2.dot(t2));
+    let det = g11 * g22 - g12 * g12;
+    let a1 = (t1 * g22 - t2 * g12) / det;
+    let a2 = (t2 * g11 - t1 * g12) / det;
+    let gc: [DVec3; 3] = std::array::from_fn(|i| a1 * dl_xi[i] + a2 * dl_eta[i]);
+    let (curl_f, curl_c) = match basis {
+        Basis::Linear => (
+            std::array::from_fn(|i| t.n.cross(t.grad[i])),
+            std::array::from_fn(|i| nc.cross(gc[i])),
+        ),
+        Basis::EdgeWeighted => {
+            let gdc = gc[0] * t.d[0] + gc[1] * t.d[1] + gc[2] * t.d[2];
+            let s = 0.5 / w;
+            (
+                std::array::from_fn(|i| t.n.cross(t.grad_d * (s * l[i]) + t.grad[i] * w)),
+                std::array::from_fn(|i| nc.cross(gdc * (s * l[i]) + gc[i] * w)),
+            )
+        }
+    };
+    let val = std::array::from_fn(|i| w * l[i]);
+    Some(Eval {
+        x,
+        xc,
+        nc,
+        curl_f,
+        curl_c,
+        val,
+        jac: jc / (2.0 * t.area),
+    })
+}
+
+/// Coefficients of the six modes at the three vertices of `t`.
+fn coeffs(t: &Tri, x: &Mat<f64>) -> [[f64; 6]; 3] {
+    std::array::from_fn(|k| {
+        let d = t.dof[k];
+        if d == usize::MAX {
+            [0.0; 6]
+        } else {
+            std::array::from_fn(|m| x[(d, m)])
+        }
+    })
+}
+
+fn mode_point(e: &Eval, c: &[[f64; 6]; 3], a: f64) -> ModePoint {
+    let ac = a * e.jac;
+    ModePoint {
+        x: e.x,
+        xc: e.xc,
+        cf: std::array::from_fn(|m| {
+            (e.curl_f[0] * c[0][m] + e.curl_f[1] * c[1][m] + e.curl_f[2] * c[2][m]) * a
+        }),
+        cc: std::array::from_fn(|m| {
+            (e.curl_c[0] * c[0][m] + e.curl_c[1] * c[1][m] + e.curl_c[2] * c[2][m]) * ac
+        }),
+    }
+}
+
+/// Vertex normals of the smooth surface through the mesh (module docs).
+fn vertex_normals(nv: usize, tris: &[Tri]) -> Vec<DVec3> {
+    let mut n0 = vec![DVec3::ZERO; nv];
+    let mut pos = vec![DVec3::ZERO; nv];
+    let mut nbr: Vec<Vec<usize>> = vec![Vec::new(); nv];
+    for t in tris {
+        for k in 0..3 {
+            let (a, b) = (t.vid[k], t.vid[(k + 1) % 3]);
+            n0[a] += t.n * t.area;
+            pos[a] = t.v[k];
+            if !nbr[a].contains(&b) {
+                nbr[a].push(b);
+            }
+            if !nbr[b].contains(&a) {
+                nbr[b].push(a);
+            }
+        }
+    }
+    (0..nv)
+        .into_par_iter()
+        .map(|v| {
+            let n = n0[v].normalize_or_zero();
+            if n == DVec3::ZERO {
+                return n;
+            }
+            let mut ring: Vec<usize> = nbr[v].clone();
+            for &a in &nbr[v] {
+                for &b in &nbr[a] {
+                    if b != v && !ring.contains(&b) {
+                        ring.push(b);
+                    }
+                }
+            }
+            if ring.len() < 6 {
+                return n;
+            }
+            let e1 = n.any_orthonormal_vector();
+            let e2 = n.cross(e1);
+            // Normal equations of the 5-parameter quadric fit.
+            let mut m = [[0.0f64; 6]; 5];
+            for &q in &ring {
+                let r = pos[q] - pos[v];
+                let (x, y, z) = (r.dot(e1), r.dot(e2), r.dot(n));
+                let phi = [x * x, x * y, y * y, x, y];
+                for i in 0..5 {
+                    for j in 0..5 {
+                        m[i][j] += phi[i] * phi[j];
+                    }
+                    m[i][5] += phi[i] * z;
+                }
+            }
+            match solve5(m) {
+                Some(c) => (n - e1 * c[3] - e2 * c[4]).normalize_or_zero(),
+                None => n,
+            }
+        })
+        .collect()
+}
+
+/// Gaussian elimination with partial pivoting on a 5x6 augmented matrix.
+fn solve5(mut m: [[f64; 6]; 5]) -> Option<[f64; 5]> {
+    let scale = (0..5).fold(0.0f64, |a, i| a.max(m[i][i].abs()));
+    for c in 0..5 {
+        let p = (c..5).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
+        if m[p][c].is_nan() || m[p][c].abs() <= 1e-12 * scale {
+            return None;
+        }
+        m.swap(c, p);
+        let pivot = m[c];
+        for row in m.iter_mut().skip(c + 1) {
+            let f = row[c] / pivot[c];
+            for (x, p) in row.iter_mut().zip(pivot.iter()).skip(c) {
+                *x -= f * p;
+            }
+        }
+    }
+    let mut x = [0.0; 5];
+    for c in (0..5).rev() {
+        let mut s = m[c][5];
+        for k in c + 1..5 {
+            s -= m[c][k] * x[k];
+        }
+        x[c] = s / m[c][c];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// The first-order change of the 6x6 matrix from the flat triangles to the curved surface
+/// through the vertices (module docs), for the solved coefficients `x` (unknowns x 6).
+pub(super) fn faceting_change(
+    tris: &[Tri],
+    nv: usize,
+    x: &Mat<f64>,
+    q: &Quadrature,
+    basis: Basis,
+    rho: f64,
+    reference_point: DVec3,
+) -> ([[f64; 6]; 6], [f64; 6]) {
+    let normals = vertex_normals(nv, tris);
+    let curved: Vec<Curved> = tris
+        .iter()
+        .map(|t| Curved {
+            lift: std::array::from_fn(|k| {
+                let (a, b) = (t.vid[k], t.vid[(k + 1) % 3]);
+                let (na, nb) = (normals[a], normals[b]);
+                let nm = (na + nb).normalize_or_zero();
+                let d = t.v[(k + 1) % 3] - t.v[k];
+                nm * (d.dot(nb - na) / 8.0)
+            }),
+        })
+        .collect();
+    if curved
+        .iter()
+        .all(|c| c.lift.iter().all(|d| d.length_squared() == 0.0))
+    {
+        return ([[0.0; 6]; 6], [0.0; 6]);
+    }
+    let coef: Vec<[[f64; 6]; 3]> = tris.iter().map(|t| coeffs(t, x)).collect();
+    // Points of each triangle (the assembly's far rule) and the load term.
+    let per_tri: Vec<(Vec<ModePoint>, [[f64; 6]; 6])> = tris
+        .par_iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let mut pts = Vec::new();
+            let mut db = [[0.0; 6]; 6];
+            for (l, wq) in rule_points(t, q.far, basis, q.edge_extra) {
+                let Some(e) = eval(t, &curved[i], l, basis) else {
+                    continue;
+                };
+                let a = wq * t.area;
+                pts.push(mode_point(&e, &coef[i], a));
+                // B_jk = <-g_j, mu_k>, curved minus flat
+                let gf = generalised_normal(e.x, t.n, reference_point);
+                let gc = generalised_normal(e.xc, e.nc, reference_point);
+                let mu: [f64; 6] = std::array::from_fn(|m| {
+                    e.val[0] * coef[i][0][m] + e.val[1] * coef[i][1][m] + e.val[2] * coef[i][2][m]
+                });
+                for j in 0..6 {
+                    for k in 0..6 {
+                        db[j][k] -= (gc[j] * e.jac - gf[j]) * mu[k] * a;
+                    }
+                }
+            }
+            (pts, db)
+        })
+        .collect();
+    let pts: Vec<&Vec<ModePoint>> = per_tri.iter().map(|p| &p.0).collect();
+    let total: Vec<ModePoint> = tris
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let c = [1.0 / 3.0; 3];
+            let (xf, xc) = match eval(t, &curved[i], c, basis) {
+                Some(e) => (e.x, e.xc),
+                None => (t.centroid, t.centroid),
+            };
+            let mut mp = ModePoint {
+                x: xf,
+                xc,
+                cf: [DVec3::ZERO; 6],
+                cc: [DVec3::ZERO; 6],
+            };
+            for p in pts[i] {
+                for m in 0..6 {
+                    mp.cf[m] += p.cf[m];
+                    mp.cc[m] += p.cc[m];
+                }
+            }
+            mp
+        })
+        .collect();
+    // Triangles sharing a vertex.
+    let mut vt: Vec<Vec<usize>> = vec![Vec::new(); nv];
+    for (i, t) in tris.iter().enumerate() {
+        for &v in &t.vid {
+            vt[v].push(i);
+        }
+    }
+    let inner = Gauss::new(q.near_inner_plain, false);
+    let inner_edge = Gauss::new(q.near_inner_plain + 2, true);
+    let de: [[f64; 6]; 12] = (0..tris.len())
+        .into_par_iter()
+        .map(|i| {
+            let ti = &tris[i];
+            let mut adj: Vec<usize> = ti.vid.iter().flat_map(|&v| vt[v].iter().copied()).collect();
+            adj.sort_unstable();
+            adj.dedup();
+            let mut e = [[0.0; 6]; 12];
+            // adjacent pairs (ordered): singular inner integral
+            for &j in &adj {
+                let tj = &tris[j];
+                let g = if tj.touches_edge(basis) {
+                    &inner_edge
+                } else {
+                    &inner
+                };
+                for p in pts[i] {
+                    let (vf, vc) = inner_potential(tj, &curved[j], &coef[j], p, g, basis);
+                    add_products(&mut e, &p.cf, &vf, -1.0);
+                    add_products(&mut e, &p.cc, &vc, 1.0);
+                }
+            }
+            // the rest, j > i, counted twice (symmetric)
+            let mut vf_far = [DVec3::ZERO; 6];
+            let mut vc_far = [DVec3::ZERO; 6];
+            let ci = &total[i];
+            for j in i + 1..tris.len() {
+                if adj.binary_search(&j).is_ok() {
+                    continue;
+                }
+                let tj = &tris[j];
+                let dist = (ti.centroid - tj.centroid).length();
+                if dist < MID_RATIO * ti.diam.max(tj.diam) {
+                    for p in pts[i] {
+                        let mut vf = [DVec3::ZERO; 6];
+                        let mut vc = [DVec3::ZERO; 6];
+                        for r in pts[j] {
+                            let (kf, kc) =
+                                (1.0 / (p.x - r.x).length(), 1.0 / (p.xc - r.xc).length());
+                            for m in 0..6 {
+                                vf[m] += r.cf[m] * kf;
+                                vc[m] += r.cc[m] * kc;
+                            }
+                        }
+                        add_products(&mut e, &p.cf, &vf, -2.0);
+                        add_products(&mut e, &p.cc, &vc, 2.0);
+                    }
+                } else {
+                    let cj = &total[j];
+                    let (kf, kc) = (1.0 / (ci.x - cj.x).length(), 1.0 / (ci.xc - cj.xc).length());
+                    for m in 0..6 {
+                        vf_far[m] += cj.cf[m] * kf;
+                        vc_far[m] += cj.cc[m] * kc;
+                    }
+                }
+            }
+            add_products(&mut e, &ci.cf, &vf_far, -2.0);
+            add_products(&mut e, &ci.cc, &vc_far, 2.0);
+            e
+        })
+        .reduce(
+            || [[0.0; 6]; 12],
+            |mut a, b| {
+                for j in 0..12 {
+                    for k in 0..6 {
+                        a[j][k] += b[j][k];
+                    }
+                }
+                a
+            },
+        );
+    let mut db = [[0.0; 6]; 6];
+    for (_, d) in &per_tri {
+        for j in 0..6 {
+            for k in 0..6 {
+                db[j][k] += d[j][k];
+            }
+        }
+    }
+    let inv4pi = 1.0 / (4.0 * PI);
+    (
+        std::array::from_fn(|j| {
+            std::array::from_fn(|k| {
+                let ee = 0.5 * (de[j][k] + de[k][j]) * inv4pi;
+                rho * (db[j][k] + db[k][j] - ee)
+            })
+        }),
+        std::array::from_fn(|j| rho * de[6 + j][j] * inv4pi),
+    )
+}
+
+/// `e[j][k] += s c_j . v_k` (rows 0-5: curved minus flat); for the flat part (`s < 0`) also
+/// `e[6 + j][k] -= s c_j . v_k` (the flat energy alone).
+#[inline]
+fn add_products(e: &mut [[f64; 6]; 12], c: &[DVec3; 6], v: &[DVec3; 6], s: f64) {
+    for j in 0..6 {
+        for k in 0..6 {
+            let p = c[j].dot(v[k]);
+            e[j][k] += s * p;
+            if s < 0.0 {
+                e[6 + j][k] -= s * p;
+            }
+        }
+    }
+}
+
+/// Barycentric points and weights (summing to 1) of the far rule of `t` (as `Tri::rule`).
+fn rule_points(t: &Tri, n: usize, basis: Basis, extra: usize) -> Vec<([f64; 3], f64)> {
+    let edge = t.touches_edge(basis);
+    let n = if edge { n + extra } else { n };
+    let apex = (0..3)
+        .max_by(|&a, &b| t.d[a].total_cmp(&t.d[b]))
+        .unwrap_or(0);
+    let perm = [apex, (apex + 1) % 3, (apex + 2) % 3];
+    let base = if edge {
+        collapsed_rule(n, true)
+    } else {
+        symmetric_rule(n)
+    };
+    base.into_iter()
+        .map(|(lr, w)| {
+            let mut l = [0.0; 3];
+            for k in 0..3 {
+                l[perm[k]] = lr[k];
+            }
+            (l, w)
+        })
+        .collect()
+}
+
+/// `int_T C_m(y) / |x - y| dy` for the six modes, flat and curved, at the outer point `p`, by
+/// the Duffy rule on the sub-triangles from the closest point of `t` to `p.x`.
+fn inner_potential(
+    t: &Tri,
+    cv: &Curved,
+    c: &[[f64; 6]; 3],
+    p: &ModePoint,
+    g: &Gauss,
+    basis: Basis,
+) -> ([DVec3; 6], [DVec3; 6]) {
+    let ls = t.closest_bary(p.x);
+    let mut vf = [DVec3::ZERO; 6];
+    let mut vc = [DVec3::ZERO; 6];
+    for e in 0..3 {
+        let (a, b) = (e, (e + 1) % 3);
+        let xs = t.point(ls);
+        let sub = 0.5 * (t.v[a] - xs).cross(t.v[b] - xs).length();
+        if sub <= 1e-13 * t.area {
+            continue;
+        }
+        for &(u, ju, wu) in &g.smooth {
+            for &(v, jv, wv) in &g.smooth {
+                let mut l = [ls[0] * (1.0 - u), ls[1] * (1.0 - u), ls[2] * (1.0 - u)];
+                l[a] += u * (1.0 - v);
+                l[b] += u * v;
+                let Some(ev) = eval(t, cv, l, basis) else {
+                    continue;
+                };
+                let rf = (p.x - ev.x).length();
+                let rc = (p.xc - ev.xc).length();
+                if rf == 0.0 || rc == 0.0 {
+                    continue;
+                }
+                let wgt = 2.0 * u * ju * wu * jv * wv * sub;
+                let mp = mode_point(&ev, c, wgt);
+                let (kf, kc) = (1.0 / rf, 1.0 / rc);
+                for m in 0..6 {
+                    vf[m] += mp.cf[m] * kf;
+                    vc[m] += mp.cc[m] * kc;
+                }
+            }
+        }
+    }
+    (vf, vc)
+}
