@@ -4,7 +4,7 @@
 //! `cargo run -p paramass-bem --release --example shell_families -- [target panels] [sheets]
 //! [families] [methods]` (comma lists; defaults: 3000, all, all, galerkin).
 use glam::DVec3;
-use paramass_bem::galerkin::{solve_galerkin, Basis, GalerkinOptions};
+use paramass_bem::galerkin::{self, solve_galerkin, Basis, GalerkinOptions};
 use paramass_bem::mesh::families::{exact_diagonal, min_angle_deg, sheet_mesh, sheets, Family};
 use paramass_bem::open_shell::{solve_open, EdgeTreatment};
 
@@ -51,6 +51,12 @@ fn main() {
                             None,
                         )
                         .unwrap();
+                        if std::env::var("TIMES").is_ok() {
+                            extra = format!(
+                                " TIMES assembly {:.2} solve {:.2} faceting {:.2} tris {} unknowns {}",
+                                s.assembly_time_s, s.solve_time_s, s.faceting_time_s, s.triangles, s.unknowns
+                            );
+                        }
                         if std::env::var("EST").is_ok() {
                             let d = |i: usize| s.added_mass.m[i][i];
                             let rim: Vec<String> = (0..6)
@@ -82,8 +88,21 @@ fn main() {
                                     )
                                 })
                                 .collect();
+                            let strip: Vec<String> = (0..6)
+                                .map(|i| format!("{:.3e}", s.rim.strip[i] / d(i).abs().max(1e-300)))
+                                .collect();
+                            let est: Vec<String> = galerkin::error_estimate(
+                                &s.added_mass.m,
+                                &s.rim.matrix,
+                                &s.faceting,
+                            )
+                            .iter()
+                            .map(|e| format!("{e:.3e}"))
+                            .collect();
                             extra = format!(
-                                " FAC {} CHK {} EST {} {} {:.3e} {:.3e} {:.3} {} {}",
+                                " ESTV {} STRIP {} FAC {} CHK {} EST {} {} {:.3e} {:.3e} {:.3} {} {}",
+                                est.join(","),
+                                strip.join(","),
                                 fac.join(","),
                                 chk.join(","),
                                 name,

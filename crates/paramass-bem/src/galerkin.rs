@@ -151,6 +151,64 @@ pub struct RimCorrection {
     pub corners: usize,
     /// Largest turning angle of the free edge at a vertex that is not a corner, degrees.
     pub max_turn_deg: f64,
+    /// Resolution of the curved free edge by its strip of triangles, per diagonal entry:
+    /// `sum (pi / 8) rho c_j^2 l (kappa H)^2`, `H` the height of the triangle on each free-edge
+    /// segment over that segment (the weight of [`RimCorrection::matrix`] with the chord
+    /// offset replaced by `l (kappa H)^2`): the edge behaviour `c sqrt(d)` holds only within
+    /// distances small against the edge's radius of curvature `1 / kappa`, so a strip wider
+    /// than that is not resolved.
+    pub strip: [f64; 6],
+}
+
+/// Relative floor of [`error_estimate`]: the largest error measured on flat sheets that does
+/// not fall with refinement (cosine- and quadratically graded spacing overshoot by 0.03-0.05 %
+/// from 500 to 3000 panels; OPEN_SHELL.md).
+pub const ESTIMATE_FLOOR: f64 = 5e-4;
+/// Share of the free-edge chord correction taken as its remainder in [`error_estimate`].
+pub const ESTIMATE_RIM_SHARE: f64 = 0.05;
+/// Share of the faceting correction taken as its remainder in [`error_estimate`].
+pub const ESTIMATE_FACET_SHARE: f64 = 0.1;
+
+/// Relative error estimate of each diagonal entry of the Galerkin result `m` (with both
+/// corrections included), from the free-edge chord correction `rim` and the faceting
+/// correction `faceting` (all three about the same point):
+/// `e_j = ESTIMATE_FLOOR + (ESTIMATE_RIM_SHARE |rim_jj| + ESTIMATE_FACET_SHARE |faceting_jj|)
+/// / |m_jj|`.
+///
+/// Assumptions: the corrections are first order (their remainders are a fixed share of them)
+/// and the density's own error is below the floor where the rim correction is small. The
+/// shares and the floor are chosen by hand, not derived, and were not refitted to the survey
+/// below. Measured (2026-12-16, OPEN_SHELL.md) on the 6 sheets x 11 families of
+/// `mesh::families` (seed 11) at about 500, 1000 and 3000 panels, against the exact values:
+/// the estimate is >= the true error in 780 of 792 (mesh, nonzero diagonal entry) cases
+/// (98.5 %; 98.9 % / 96.6 % / 100 % at the three counts), and of the 83 cases with a true
+/// error above 0.05 % none is overestimated by more than 5x (largest ratio 4.9x). At about
+/// 400 panels, not part of that survey: 258 of 264 covered (97.7 %), but 6 of 57 cases above
+/// 0.05 % are over 5x (graded Delaunay caps, lambda22 and lambda33, up to 6.5x at 0.053-0.058 %
+/// true), so the 5x bound does not hold in general. It does not see an unresolved density on
+/// badly shaped triangles at a strongly curved free edge: the 4:1 elliptic disk on structured
+/// triangles (tri-uniform, tri-rim, tri-graded) is the miss at 400 and 500 panels
+/// (lambda66 0.41-0.95 % true, 0.15-0.16 % estimated; at 400 also lambda11, 0.14-0.16 % true
+/// against 0.13 %); the 9 misses at 1000 panels are marginal (the clipped Cartesian meshes:
+/// lambda11 on five sheets, lambda55/66 on the 120-degree cap; lambda11 of the 120-degree
+/// quad-cosine and quad-graded caps; 0.059-0.091 % true against 0.056-0.086 % estimated).
+/// An entry that vanishes (below `1e-9`
+/// of the largest diagonal entry) gets 0.
+pub fn error_estimate(
+    m: &[[f64; 6]; 6],
+    rim: &[[f64; 6]; 6],
+    faceting: &[[f64; 6]; 6],
+) -> [f64; 6] {
+    let big = (0..6).fold(0.0f64, |a, i| a.max(m[i][i].abs()));
+    std::array::from_fn(|i| {
+        let v = m[i][i].abs();
+        if v <= 1e-9 * big || v == 0.0 {
+            return 0.0;
+        }
+        ESTIMATE_FLOOR
+            + (ESTIMATE_RIM_SHARE * rim[i][i].abs() + ESTIMATE_FACET_SHARE * faceting[i][i].abs())
+                / v
+    })
 }
 
 /// Turning angle (degrees) above which a free-edge vertex is a corner.
@@ -186,6 +244,8 @@ pub struct GalerkinSolution {
     /// Wall times, s.
     pub assembly_time_s: f64,
     pub solve_time_s: f64,
+    /// Wall time of the faceting change (`facet` module), s.
+    pub faceting_time_s: f64,
     /// Estimated memory, bytes.
     pub memory_bytes: u64,
 }
@@ -721,6 +781,16 @@ fn rim_correction(
         };
         kappa[v] = sign * 2.0 * area2 / (ab * bc * ac);
     }
+    let mut height = std::collections::HashMap::new();
+    for t in tris {
+        for k in 0..3 {
+            let (a, b) = (t.vid[k], t.vid[(k + 1) % 3]);
+            let l = (t.v[(k + 1) % 3] - t.v[k]).length();
+            if l > 0.0 {
+                height.insert((a.min(b), a.max(b)), 2.0 * t.area / l);
+            }
+        }
+    }
     for &(a, b) in &free {
         let (da, db) = (dof[a], dof[b]);
         if da == usize::MAX || db == usize::MAX {
@@ -732,6 +802,11 @@ fn rim_correction(
             for k in 0..6 {
                 out.matrix[j][k] += w * 0.5 * (x[(da, j)] * x[(da, k)] + x[(db, j)] * x[(db, k)]);
             }
+        }
+        let h = height.get(&(a.min(b), a.max(b))).copied().unwrap_or(0.0);
+        let kh = 0.5 * (kappa[a].abs() + kappa[b].abs()) * h;
+        for (j, s) in out.strip.iter_mut().enumerate() {
+            *s += PI / 8.0 * rho * l * kh * kh * 0.5 * (x[(da, j)].powi(2) + x[(db, j)].powi(2));
         }
     }
     out
@@ -899,6 +974,7 @@ pub fn solve_galerkin(
         Gauss::new(q.near_inner, true),
     );
     let nt = tris.len();
+
     let mut a = vec![0.0; nd * nd];
     let chunk = 64;
     let inv4pi = 1.0 / (4.0 * PI);
@@ -979,6 +1055,7 @@ pub fn solve_galerkin(
     }
     let x = lu_solve(a, nd, &b)?;
     let solve_time_s = t1.elapsed().as_secs_f64();
+    let t2 = std::time::Instant::now();
     let (faceting, faceting_flat_energy) = facet::faceting_change(
         &tris,
         mesh.vertices.len(),
@@ -988,6 +1065,7 @@ pub fn solve_galerkin(
         rho,
         reference_point,
     );
+    let faceting_time_s = t2.elapsed().as_secs_f64();
     let mut m = [[0.0; 6]; 6];
     let rim = if basis == Basis::EdgeWeighted && opts.rim_correction {
         rim_correction(mesh, &tris, &dofs_of_vertices(mesh, &tris), &x, rho)
@@ -1051,6 +1129,7 @@ pub fn solve_galerkin(
         free_edges: report.free_edges,
         assembly_time_s,
         solve_time_s,
+        faceting_time_s,
         memory_bytes: needed,
     })
 }

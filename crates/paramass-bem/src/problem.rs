@@ -515,6 +515,13 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                 &GalerkinOptions::default(),
                 opts.memory_limit,
             )?;
+            // The estimate about the reference point: the corrections moved there exactly.
+            let about = |m: [[f64; 6]; 6]| AddedMass::from_matrix(m).transfer(r).m;
+            let error_estimate = Some(galerkin::error_estimate(
+                &s.added_mass.transfer(r).m,
+                &about(s.rim.matrix),
+                &about(s.faceting),
+            ));
             Solution {
                 added_mass: s.added_mass,
                 reference_point: opts.reference_point,
@@ -531,7 +538,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                 memory_bytes: s.memory_bytes,
                 assembly_time_s: s.assembly_time_s,
                 solve_time_s: s.solve_time_s,
-                error_estimate: None,
+                error_estimate,
                 warnings: Vec::new(),
                 fields: Some(Fields {
                     normal_velocity: s.normal_velocity,

@@ -7,7 +7,7 @@
 //! --ignored`).
 
 use glam::DVec3;
-use paramass_bem::galerkin::{solve_galerkin, Basis, GalerkinOptions};
+use paramass_bem::galerkin::{self, solve_galerkin, Basis, GalerkinOptions};
 use paramass_bem::mesh::families::{exact_diagonal, sheet_mesh, sheets, Family, Sheet};
 use paramass_bem::{solve, Body, Method, SolveOptions};
 
@@ -180,4 +180,58 @@ fn every_family_at_3000_panels() {
         }
     }
     assert!(failures.is_empty(), "{failures:?}");
+}
+
+/// The error estimate (`galerkin::error_estimate`, the floor plus shares of the rim and
+/// faceting corrections) against the exact values on uniform and graded triangle meshes of
+/// the disk, the 2:1 elliptic disk and the 120-degree cap at about 500 panels: every nonzero
+/// diagonal entry is covered, and where the true error is above 0.05 % the estimate is at most
+/// 5x it. The shares were not fitted to these meshes, but 500 panels is one of the survey
+/// counts of OPEN_SHELL.md. At about 400 panels (not in the survey) the same meshes are
+/// covered too, yet the graded Delaunay caps overshoot lambda22 and lambda33 by 6.1-6.5x
+/// (true 0.053-0.058 %), so the 5x bound is not general; the 4:1 elliptic disk on structured
+/// triangles is a known miss (0.4-0.9 % true, 0.15 % estimated) and is not tested.
+#[test]
+fn error_estimate_covers_the_true_error() {
+    let cap = Sheet::Cap {
+        r: 1.0,
+        alpha: std::f64::consts::PI / 3.0,
+    };
+    let ellipse = Sheet::Ellipse { a: 1.0, b: 0.5 };
+    let cases = [
+        (Sheet::Disk { a: 1.0 }, Family::TriUniform),
+        (Sheet::Disk { a: 1.0 }, Family::DelaunayGraded),
+        (ellipse, Family::TriGraded),
+        (ellipse, Family::Delaunay),
+        (cap, Family::TriUniform),
+        (cap, Family::DelaunayGraded),
+    ];
+    let mut failures = Vec::new();
+    for (sheet, f) in cases {
+        let exact = exact_diagonal(sheet);
+        let mesh = sheet_mesh(sheet, f, 500, 11).unwrap();
+        let s = solve_galerkin(&mesh, 1.0, DVec3::ZERO, &GalerkinOptions::default(), None).unwrap();
+        let m = s.added_mass.m;
+        let est = galerkin::error_estimate(&m, &s.rim.matrix, &s.faceting);
+        for i in 0..6 {
+            if exact[i].abs() <= 1e-9 {
+                continue;
+            }
+            let err = (m[i][i] / exact[i] - 1.0).abs();
+            let line = format!(
+                "{sheet:?} {} ({} panels) lambda{}{}: true {:.4} %, estimate {:.4} %",
+                f.name(),
+                mesh.len(),
+                i + 1,
+                i + 1,
+                100.0 * err,
+                100.0 * est[i]
+            );
+            println!("{line}");
+            if est[i] < err || (err > 5e-4 && est[i] > 5.0 * err) {
+                failures.push(line);
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
 }
