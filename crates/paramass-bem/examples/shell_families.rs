@@ -4,7 +4,7 @@
 //! `cargo run -p paramass-bem --release --example shell_families -- [target panels] [sheets]
 //! [families] [methods]` (comma lists; defaults: 3000, all, all, galerkin).
 use glam::DVec3;
-use paramass_bem::galerkin::{solve_galerkin, Basis, GalerkinOptions};
+use paramass_bem::galerkin::{self, solve_galerkin, Basis, GalerkinOptions};
 use paramass_bem::mesh::families::{exact_diagonal, min_angle_deg, sheet_mesh, sheets, Family};
 use paramass_bem::open_shell::{solve_open, EdgeTreatment};
 
@@ -30,13 +30,14 @@ fn main() {
                 let t = std::time::Instant::now();
                 let mut extra = String::new();
                 let am = match m {
-                    "galerkin" | "linear" | "nocorr" => {
+                    "galerkin" | "linear" | "nocorr" | "noface" => {
                         let basis = if m == "linear" {
                             Basis::Linear
                         } else {
                             Basis::EdgeWeighted
                         };
-                        let rim_correction = m == "galerkin";
+                        let rim_correction = m == "galerkin" || m == "noface";
+                        let faceting_correction = m == "galerkin";
                         let s = solve_galerkin(
                             &mesh,
                             1.0,
@@ -44,11 +45,18 @@ fn main() {
                             &GalerkinOptions {
                                 basis,
                                 rim_correction,
+                                faceting_correction,
                                 ..Default::default()
                             },
                             None,
                         )
                         .unwrap();
+                        if std::env::var("TIMES").is_ok() {
+                            extra = format!(
+                                " TIMES assembly {:.2} solve {:.2} faceting {:.2} tris {} unknowns {}",
+                                s.assembly_time_s, s.solve_time_s, s.faceting_time_s, s.triangles, s.unknowns
+                            );
+                        }
                         if std::env::var("EST").is_ok() {
                             let d = |i: usize| s.added_mass.m[i][i];
                             let rim: Vec<String> = (0..6)
@@ -65,8 +73,38 @@ fn main() {
                                     }
                                 })
                                 .collect();
+                            let fac: Vec<String> = (0..6)
+                                .map(|i| {
+                                    format!("{:.3e}", s.faceting[i][i] / d(i).abs().max(1e-300))
+                                })
+                                .collect();
+                            let chk: Vec<String> = (0..6)
+                                .map(|i| {
+                                    format!(
+                                        "{:.1e}",
+                                        s.faceting_flat_energy[i]
+                                            / (d(i) - s.rim.matrix[i][i]).abs().max(1e-300)
+                                            - 1.0
+                                    )
+                                })
+                                .collect();
+                            let strip: Vec<String> = (0..6)
+                                .map(|i| format!("{:.3e}", s.rim.strip[i] / d(i).abs().max(1e-300)))
+                                .collect();
+                            let est: Vec<String> = galerkin::error_estimate(
+                                &s.added_mass.m,
+                                &s.rim.matrix,
+                                &s.faceting,
+                            )
+                            .iter()
+                            .map(|e| format!("{e:.3e}"))
+                            .collect();
                             extra = format!(
-                                " EST {} {} {:.3e} {:.3e} {:.3} {} {}",
+                                " ESTV {} STRIP {} FAC {} CHK {} EST {} {} {:.3e} {:.3e} {:.3} {} {}",
+                                est.join(","),
+                                strip.join(","),
+                                fac.join(","),
+                                chk.join(","),
                                 name,
                                 f.name(),
                                 s.measures.facet,

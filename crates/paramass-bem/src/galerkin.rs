@@ -57,6 +57,8 @@ use crate::mesh::Mesh;
 use crate::open_shell::{free_edges, generalised_normal, validate_sheet, OpenShellError};
 use crate::solve::lu_solve;
 
+mod facet;
+
 /// The discrete space of the doublet density.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Basis {
@@ -112,6 +114,9 @@ pub struct GalerkinOptions {
     /// Add the first-order effect of the smooth free edge through the mesh's free-edge
     /// vertices ([`RimCorrection`]; weighted basis only).
     pub rim_correction: bool,
+    /// Add the first-order change from the flat triangles to the curved surface through the
+    /// vertices (`facet` module; zero for a flat sheet).
+    pub faceting_correction: bool,
 }
 
 impl Default for GalerkinOptions {
@@ -120,6 +125,7 @@ impl Default for GalerkinOptions {
             basis: Basis::default(),
             quadrature: Quadrature::default(),
             rim_correction: true,
+            faceting_correction: true,
         }
     }
 }
@@ -145,6 +151,64 @@ pub struct RimCorrection {
     pub corners: usize,
     /// Largest turning angle of the free edge at a vertex that is not a corner, degrees.
     pub max_turn_deg: f64,
+    /// Resolution of the curved free edge by its strip of triangles, per diagonal entry:
+    /// `sum (pi / 8) rho c_j^2 l (kappa H)^2`, `H` the height of the triangle on each free-edge
+    /// segment over that segment (the weight of [`RimCorrection::matrix`] with the chord
+    /// offset replaced by `l (kappa H)^2`): the edge behaviour `c sqrt(d)` holds only within
+    /// distances small against the edge's radius of curvature `1 / kappa`, so a strip wider
+    /// than that is not resolved.
+    pub strip: [f64; 6],
+}
+
+/// Relative floor of [`error_estimate`]: the largest error measured on flat sheets that does
+/// not fall with refinement (cosine- and quadratically graded spacing overshoot by 0.03-0.05 %
+/// from 500 to 3000 panels; OPEN_SHELL.md).
+pub const ESTIMATE_FLOOR: f64 = 5e-4;
+/// Share of the free-edge chord correction taken as its remainder in [`error_estimate`].
+pub const ESTIMATE_RIM_SHARE: f64 = 0.05;
+/// Share of the faceting correction taken as its remainder in [`error_estimate`].
+pub const ESTIMATE_FACET_SHARE: f64 = 0.1;
+
+/// Relative error estimate of each diagonal entry of the Galerkin result `m` (with both
+/// corrections included), from the free-edge chord correction `rim` and the faceting
+/// correction `faceting` (all three about the same point):
+/// `e_j = ESTIMATE_FLOOR + (ESTIMATE_RIM_SHARE |rim_jj| + ESTIMATE_FACET_SHARE |faceting_jj|)
+/// / |m_jj|`.
+///
+/// Assumptions: the corrections are first order (their remainders are a fixed share of them)
+/// and the density's own error is below the floor where the rim correction is small. The
+/// shares and the floor are chosen by hand, not derived, and were not refitted to the survey
+/// below. Measured (2026-12-16, OPEN_SHELL.md) on the 6 sheets x 11 families of
+/// `mesh::families` (seed 11) at about 500, 1000 and 3000 panels, against the exact values:
+/// the estimate is >= the true error in 780 of 792 (mesh, nonzero diagonal entry) cases
+/// (98.5 %; 98.9 % / 96.6 % / 100 % at the three counts), and of the 83 cases with a true
+/// error above 0.05 % none is overestimated by more than 5x (largest ratio 4.9x). At about
+/// 400 panels, not part of that survey: 258 of 264 covered (97.7 %), but 6 of 57 cases above
+/// 0.05 % are over 5x (graded Delaunay caps, lambda22 and lambda33, up to 6.5x at 0.053-0.058 %
+/// true), so the 5x bound does not hold in general. It does not see an unresolved density on
+/// badly shaped triangles at a strongly curved free edge: the 4:1 elliptic disk on structured
+/// triangles (tri-uniform, tri-rim, tri-graded) is the miss at 400 and 500 panels
+/// (lambda66 0.41-0.95 % true, 0.15-0.16 % estimated; at 400 also lambda11, 0.14-0.16 % true
+/// against 0.13 %); the 9 misses at 1000 panels are marginal (the clipped Cartesian meshes:
+/// lambda11 on five sheets, lambda55/66 on the 120-degree cap; lambda11 of the 120-degree
+/// quad-cosine and quad-graded caps; 0.059-0.091 % true against 0.056-0.086 % estimated).
+/// An entry that vanishes (below `1e-9`
+/// of the largest diagonal entry) gets 0.
+pub fn error_estimate(
+    m: &[[f64; 6]; 6],
+    rim: &[[f64; 6]; 6],
+    faceting: &[[f64; 6]; 6],
+) -> [f64; 6] {
+    let big = (0..6).fold(0.0f64, |a, i| a.max(m[i][i].abs()));
+    std::array::from_fn(|i| {
+        let v = m[i][i].abs();
+        if v <= 1e-9 * big || v == 0.0 {
+            return 0.0;
+        }
+        ESTIMATE_FLOOR
+            + (ESTIMATE_RIM_SHARE * rim[i][i].abs() + ESTIMATE_FACET_SHARE * faceting[i][i].abs())
+                / v
+    })
 }
 
 /// Turning angle (degrees) above which a free-edge vertex is a corner.
@@ -164,6 +228,13 @@ pub struct GalerkinSolution {
     pub unknowns: usize,
     /// The chord-to-curve correction of the free edges (included in `added_mass`).
     pub rim: RimCorrection,
+    /// The first-order change of the matrix from the flat triangles to the curved surface
+    /// through the vertices (`facet` module; included in `added_mass` when
+    /// [`GalerkinOptions::faceting_correction`]).
+    pub faceting: [[f64; 6]; 6],
+    /// `rho E_jj`, the flat-geometry energy of each mode by the faceting quadrature (a check
+    /// of that quadrature against `lambda_jj` without the rim correction).
+    pub faceting_flat_energy: [f64; 6],
     /// Mesh measures that drive the error estimate.
     pub measures: MeshMeasures,
     /// Triangles after splitting quadrilaterals.
@@ -173,6 +244,8 @@ pub struct GalerkinSolution {
     /// Wall times, s.
     pub assembly_time_s: f64,
     pub solve_time_s: f64,
+    /// Wall time of the faceting change (`facet` module), s.
+    pub faceting_time_s: f64,
     /// Estimated memory, bytes.
     pub memory_bytes: u64,
 }
@@ -210,6 +283,8 @@ struct Tri {
     grad_d: DVec3,
     /// Source panel of the input mesh.
     panel: usize,
+    /// Mesh vertex of each corner.
+    vid: [usize; 3],
 }
 
 /// Quadrature data of one point of a triangle: position, the weighted surface curls of the
@@ -706,6 +781,16 @@ fn rim_correction(
         };
         kappa[v] = sign * 2.0 * area2 / (ab * bc * ac);
     }
+    let mut height = std::collections::HashMap::new();
+    for t in tris {
+        for k in 0..3 {
+            let (a, b) = (t.vid[k], t.vid[(k + 1) % 3]);
+            let l = (t.v[(k + 1) % 3] - t.v[k]).length();
+            if l > 0.0 {
+                height.insert((a.min(b), a.max(b)), 2.0 * t.area / l);
+            }
+        }
+    }
     for &(a, b) in &free {
         let (da, db) = (dof[a], dof[b]);
         if da == usize::MAX || db == usize::MAX {
@@ -717,6 +802,11 @@ fn rim_correction(
             for k in 0..6 {
                 out.matrix[j][k] += w * 0.5 * (x[(da, j)] * x[(da, k)] + x[(db, j)] * x[(db, k)]);
             }
+        }
+        let h = height.get(&(a.min(b), a.max(b))).copied().unwrap_or(0.0);
+        let kh = 0.5 * (kappa[a].abs() + kappa[b].abs()) * h;
+        for (j, s) in out.strip.iter_mut().enumerate() {
+            *s += PI / 8.0 * rho * l * kh * kh * 0.5 * (x[(da, j)].powi(2) + x[(db, j)].powi(2));
         }
     }
     out
@@ -824,6 +914,7 @@ fn build(mesh: &Mesh, basis: Basis) -> (Vec<Tri>, usize, usize) {
                 grad,
                 grad_d,
                 panel: pi,
+                vid: t,
             });
         }
     }
@@ -883,6 +974,7 @@ pub fn solve_galerkin(
         Gauss::new(q.near_inner, true),
     );
     let nt = tris.len();
+
     let mut a = vec![0.0; nd * nd];
     let chunk = 64;
     let inv4pi = 1.0 / (4.0 * PI);
@@ -963,6 +1055,17 @@ pub fn solve_galerkin(
     }
     let x = lu_solve(a, nd, &b)?;
     let solve_time_s = t1.elapsed().as_secs_f64();
+    let t2 = std::time::Instant::now();
+    let (faceting, faceting_flat_energy) = facet::faceting_change(
+        &tris,
+        mesh.vertices.len(),
+        &x,
+        &q,
+        basis,
+        rho,
+        reference_point,
+    );
+    let faceting_time_s = t2.elapsed().as_secs_f64();
     let mut m = [[0.0; 6]; 6];
     let rim = if basis == Basis::EdgeWeighted && opts.rim_correction {
         rim_correction(mesh, &tris, &dofs_of_vertices(mesh, &tris), &x, rho)
@@ -975,7 +1078,13 @@ pub fn solve_galerkin(
             for i in 0..nd {
                 s += b[(i, r)] * x[(i, c)];
             }
-            *v = rho * s + rim.matrix[r][c];
+            *v = rho * s
+                + rim.matrix[r][c]
+                + if opts.faceting_correction {
+                    faceting[r][c]
+                } else {
+                    0.0
+                };
         }
     }
     // Density at the input panels' centroids (area-weighted over their triangles).
@@ -1014,10 +1123,13 @@ pub fn solve_galerkin(
         unknowns: nd,
         triangles: nt,
         rim,
+        faceting,
+        faceting_flat_energy,
         measures: mesh_measures(&tris, mesh),
         free_edges: report.free_edges,
         assembly_time_s,
         solve_time_s,
+        faceting_time_s,
         memory_bytes: needed,
     })
 }
@@ -1064,6 +1176,7 @@ mod tests {
             grad,
             grad_d: grad[2] * 0.8,
             panel: 0,
+            vid: [0, 1, 2],
         };
         let x = DVec3::new(0.4, 0.3, 0.05);
         let g = |n| (Gauss::new(n, false), Gauss::new(n, true));
