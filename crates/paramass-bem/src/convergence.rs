@@ -89,6 +89,43 @@ pub fn richardson(
     fine.add(&fine.add(&coarse.scale(-1.0)).scale(f))
 }
 
+/// Observed order `p` of a scalar sequence `f` at mesh sizes `h1 > h2 > h3` (any ratios), from
+/// the model `f(h) = f* + C h^p`: solves `(f2 - f1) / (f3 - f2) = (h1^p - h2^p) / (h2^p - h3^p)`
+/// for `p` by bisection on `[0.2, 6]` (Roache 1998, sec. 5.4, the non-constant-ratio form).
+/// With a constant ratio `r = h1/h2 = h2/h3` this is `ln((f1 - f2) / (f2 - f3)) / ln r`.
+/// Returns `None` when the differences are not finite, vanish, or change sign (no monotone
+/// convergence), or when no root lies in the bracket.
+pub fn observed_order_scalar(h: [f64; 3], f: [f64; 3]) -> Option<f64> {
+    let (d1, d2) = (f[1] - f[0], f[2] - f[1]);
+    if !(d1.is_finite() && d2.is_finite()) || d1 == 0.0 || d2 == 0.0 || (d1 > 0.0) != (d2 > 0.0) {
+        return None;
+    }
+    if !(h[0] > h[1] && h[1] > h[2] && h[2] > 0.0) {
+        return None;
+    }
+    let target = d1 / d2;
+    let g = |p: f64| (h[0].powf(p) - h[1].powf(p)) / (h[1].powf(p) - h[2].powf(p)) - target;
+    let (mut lo, mut hi) = (0.2, 6.0);
+    if g(lo) * g(hi) > 0.0 {
+        return None;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if g(lo) * g(mid) <= 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some(0.5 * (lo + hi))
+}
+
+/// Richardson extrapolation of a scalar: `f_fine + (f_fine - f_coarse) / ((h_coarse / h_fine)^p - 1)`
+/// (Richardson 1911), the scalar form of [`richardson`].
+pub fn richardson_scalar(f_coarse: f64, f_fine: f64, h_coarse: f64, h_fine: f64, p: f64) -> f64 {
+    f_fine + (f_fine - f_coarse) / ((h_coarse / h_fine).powf(p) - 1.0)
+}
+
 /// Solves `generate(r)` (a mesh generator, e.g. `|f| icosphere(1.0, f)`) for each resolution in `resolutions` (coarse to fine) and extrapolates.
 /// `order` overrides the nominal order used by the extrapolation.
 pub fn study<F>(
@@ -172,5 +209,18 @@ mod tests {
         assert!((p - 1.0).abs() < 1e-10);
         let ex = richardson(&lin(0.2), &lin(0.1), 0.2, 0.1, p);
         assert!(ex.max_abs_diff(&exact) < 1e-12);
+    }
+
+    #[test]
+    fn scalar_order_and_richardson_recover_a_power_law_at_uneven_ratios() {
+        let hs = [0.5, 0.3, 0.12];
+        let f = hs.map(|h: f64| 2.0 + 0.7 * h.powf(1.5));
+        let p = observed_order_scalar(hs, f).unwrap();
+        assert!((p - 1.5).abs() < 1e-9, "{p}");
+        let ex = richardson_scalar(f[1], f[2], hs[1], hs[2], p);
+        assert!((ex - 2.0).abs() < 1e-9);
+        // Oscillating or stagnant sequences have no order.
+        assert!(observed_order_scalar(hs, [1.0, 1.1, 1.0]).is_none());
+        assert!(observed_order_scalar(hs, [1.0, 1.0, 1.0]).is_none());
     }
 }

@@ -34,7 +34,6 @@
 //! Results equal [`solve_open`](crate::open_shell::solve_open) on the same mesh up to round-off
 //! and the symmetry tolerance (the tests check `1e-9` relative).
 
-use std::collections::HashMap;
 use std::f64::consts::PI;
 
 use faer::prelude::*;
@@ -42,7 +41,7 @@ use faer::{c64, Mat, MatRef};
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::mesh::Mesh;
+use crate::mesh::{Mesh, PointGrid};
 use crate::open_shell::{
     added_mass_of_sheet, apply_edge_treatment, doublet_panel_velocity, generalised_normal,
     validate_sheet, EdgeTreatment, OpenShellError, OpenSolution,
@@ -95,50 +94,17 @@ fn rotate(v: DVec3, u: DVec3, angle: f64) -> DVec3 {
     v * c + u.cross(v) * s + u * (u.dot(v) * (1.0 - c))
 }
 
-/// Point lookup on a uniform grid with cells of the matching tolerance.
-struct Grid {
-    cell: f64,
-    map: HashMap<(i64, i64, i64), Vec<usize>>,
-}
-
-impl Grid {
-    fn new(points: &[DVec3], cell: f64) -> Grid {
-        let mut map: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
-        for (i, p) in points.iter().enumerate() {
-            map.entry(Self::key(*p, cell)).or_default().push(i);
+/// The nearest of `points` within `cell` of `p` among those stored in `grid` (cells of side
+/// `cell`), if any.
+fn nearest(grid: &PointGrid, cell: f64, points: &[DVec3], p: DVec3) -> Option<usize> {
+    let mut best: Option<(usize, f64)> = None;
+    for i in grid.near(p) {
+        let d = points[i].distance(p);
+        if d <= cell && best.is_none_or(|(_, bd)| d < bd) {
+            best = Some((i, d));
         }
-        Grid { cell, map }
     }
-
-    fn key(p: DVec3, cell: f64) -> (i64, i64, i64) {
-        let q = (p / cell).floor();
-        (q.x as i64, q.y as i64, q.z as i64)
-    }
-
-    /// The nearest point within `cell` of `p`, if any.
-    fn find(&self, points: &[DVec3], p: DVec3) -> Option<usize> {
-        let (kx, ky, kz) = Self::key(p, self.cell);
-        let mut best: Option<(usize, f64)> = None;
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    if let Some(list) = self.map.get(&(kx + dx, ky + dy, kz + dz)) {
-                        for &i in list {
-                            let d = points[i].distance(p);
-                            let better = match best {
-                                Some((_, bd)) => d < bd,
-                                None => true,
-                            };
-                            if d <= self.cell && better {
-                                best = Some((i, d));
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        best.map(|(i, _)| i)
-    }
+    best.map(|(i, _)| i)
 }
 
 /// Verifies that `symmetry` maps `mesh` onto itself and builds the sector ordering.
@@ -188,13 +154,13 @@ pub fn sector_ordering(
     let angle = 2.0 * PI / n_order as f64;
     let tol = symmetry.tolerance * mesh.bbox_diagonal().max(f64::MIN_POSITIVE);
     let centroids: Vec<DVec3> = mesh.panels.iter().map(|p| p.centroid).collect();
-    let grid = Grid::new(&centroids, tol);
+    let grid = PointGrid::from_points(&centroids, tol);
     let rot = |v: DVec3| symmetry.origin + rotate(v - symmetry.origin, u, angle);
     let mut rotated = vec![usize::MAX; n];
     let mut hit = vec![false; n];
     for (p, panel) in mesh.panels.iter().enumerate() {
         let c = rot(panel.centroid);
-        let Some(q) = grid.find(&centroids, c) else {
+        let Some(q) = nearest(&grid, tol, &centroids, c) else {
             return Err(OpenShellError::Invalid(format!(
                 "the mesh is not {n_order}-fold symmetric about the axis {:?} through {:?}: panel \
                  {p} (centroid {:?}) rotated by 360/{n_order} deg lands on no panel centroid \

@@ -105,7 +105,7 @@ fn sphere_observed_second_order_and_richardson() {
         // Self-convergence order without the oracle, then Richardson.
         let p = ((f(0) - f(1)) / (f(1) - f(2))).log2();
         assert!((p - 2.0).abs() < 0.15, "{p}");
-        let rich = f(2) + (f(2) - f(1)) / (2f64.powf(p) - 1.0);
+        let rich = paramass_bem::convergence::richardson_scalar(f(1), f(2), 2.0, 1.0, p);
         assert!((rich / exact - 1.0).abs() < 2e-6, "{}", rich / exact - 1.0);
     }
 }

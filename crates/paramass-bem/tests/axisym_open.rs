@@ -25,7 +25,10 @@ fn sheet(m: &Meridian, x_ref: f64) -> AxisymAddedMass {
 /// Observed order from three solutions on meshes refined by 2, and the Richardson estimate.
 fn order_and_richardson(f: [f64; 3]) -> (f64, f64) {
     let p = ((f[0] - f[1]) / (f[1] - f[2])).abs().log2();
-    (p, f[2] + (f[2] - f[1]) / (2f64.powf(p) - 1.0))
+    (
+        p,
+        paramass_bem::convergence::richardson_scalar(f[1], f[2], 2.0, 1.0, p),
+    )
 }
 
 const DISK_L11: f64 = 8.0 / 3.0;

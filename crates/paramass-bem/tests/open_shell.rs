@@ -19,25 +19,16 @@ fn disk(nr: usize, edge: EdgeTreatment) -> AddedMass {
         .added_mass
 }
 
-/// Observed order p from three levels with mesh sizes h1 > h2 > h3 (not necessarily a constant
-/// ratio): solves (f2 - f1) / (f3 - f2) = (h1^p - h2^p) / (h2^p - h3^p) by bisection.
+/// Observed order (bisection on the non-constant-ratio form) and Richardson extrapolation from
+/// the two finest levels: the crate's [`paramass_bem::convergence`] helpers. No observed order
+/// (non-monotone levels, no root in the bracket) gives NaN, which fails the callers' range check
+/// with the case named.
 fn observed_order(h: [f64; 3], f: [f64; 3]) -> f64 {
-    let target = (f[1] - f[0]) / (f[2] - f[1]);
-    let g = |p: f64| (h[0].powf(p) - h[1].powf(p)) / (h[1].powf(p) - h[2].powf(p)) - target;
-    let (mut lo, mut hi) = (0.2, 6.0);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if g(lo) * g(mid) <= 0.0 {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    0.5 * (lo + hi)
+    paramass_bem::convergence::observed_order_scalar(h, f).unwrap_or(f64::NAN)
 }
 
 fn richardson(h: [f64; 3], f: [f64; 3], p: f64) -> f64 {
-    f[2] + (f[2] - f[1]) / ((h[1] / h[2]).powf(p) - 1.0)
+    paramass_bem::convergence::richardson_scalar(f[1], f[2], h[1], h[2], p)
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! Small numerical tools for the axisymmetric solvers: Gauss-Legendre rules, graded rules for
-//! (nearly) logarithmically singular integrands, and a dense LU solver.
+//! (nearly) logarithmically singular integrands, and the dense LU entry point of the axisymmetric
+//! solvers (faer underneath).
 
 use std::f64::consts::PI;
 
@@ -97,59 +98,38 @@ impl Rules {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SingularMatrix;
 
-/// Solves `A X = B` for dense row-major `A` (`n x n`) and `B` (`n x nrhs`, row-major), in place,
-/// by LU factorisation with partial pivoting (Golub & Van Loan, alg. 3.4.1). `B` is overwritten
-/// with `X`.
+/// Solves `A X = B` for dense row-major `A` (`n x n`) and `B` (`n x nrhs`, row-major), in place:
+/// `B` is overwritten with `X`. LU factorisation with partial pivoting (Golub & Van Loan,
+/// alg. 3.4.1) by faer, the crate's one dense solver (the same factorisation as
+/// [`crate::solve::lu_solve`]). The matrix is reported singular when it is empty of finite
+/// nonzero entries, when a pivot of `U` is at most `1e-14` times the largest entry of `A`, or
+/// when the solution is not finite. `a` is left unchanged.
 pub fn lu_solve(a: &mut [f64], n: usize, b: &mut [f64], nrhs: usize) -> Result<(), SingularMatrix> {
+    if a.len() != n * n || b.len() != n * nrhs {
+        return Err(SingularMatrix);
+    }
     let scale = a.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
     if scale.is_nan() || scale <= 0.0 || !scale.is_finite() {
         return Err(SingularMatrix);
     }
-    for k in 0..n {
-        let (mut p, mut best) = (k, a[k * n + k].abs());
-        for i in k + 1..n {
-            let v = a[i * n + k].abs();
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
-        if best <= 1e-14 * scale {
-            return Err(SingularMatrix);
-        }
-        if p != k {
-            for j in 0..n {
-                a.swap(k * n + j, p * n + j);
-            }
-            for j in 0..nrhs {
-                b.swap(k * nrhs + j, p * nrhs + j);
-            }
-        }
-        let piv = a[k * n + k];
-        for i in k + 1..n {
-            let f = a[i * n + k] / piv;
-            if f == 0.0 {
-                continue;
-            }
-            a[i * n + k] = f;
-            let (top, bottom) = a.split_at_mut(i * n);
-            let rowk = &top[k * n + k + 1..k * n + n];
-            let rowi = &mut bottom[k + 1..n];
-            for (x, y) in rowi.iter_mut().zip(rowk) {
-                *x -= f * y;
-            }
-            for j in 0..nrhs {
-                b[i * nrhs + j] -= f * b[k * nrhs + j];
-            }
-        }
+    use faer::prelude::*;
+    let lu = faer::MatRef::from_row_major_slice(a, n, n).partial_piv_lu();
+    let u = lu.U();
+    if (0..n).any(|k| {
+        let piv = u[(k, k)].abs();
+        piv.is_nan() || piv <= 1e-14 * scale
+    }) {
+        return Err(SingularMatrix);
     }
-    for k in (0..n).rev() {
+    let rhs = faer::Mat::from_fn(n, nrhs, |i, j| b[i * nrhs + j]);
+    let x = lu.solve(&rhs);
+    for i in 0..n {
         for j in 0..nrhs {
-            let mut s = b[k * nrhs + j];
-            for i in k + 1..n {
-                s -= a[k * n + i] * b[i * nrhs + j];
+            let v = x[(i, j)];
+            if !v.is_finite() {
+                return Err(SingularMatrix);
             }
-            b[k * nrhs + j] = s / a[k * n + k];
+            b[i * nrhs + j] = v;
         }
     }
     Ok(())

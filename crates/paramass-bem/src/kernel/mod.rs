@@ -428,36 +428,10 @@ mod tests {
     /// Brute-force reference: tensor Gauss-Legendre on each fan triangle (Duffy-collapsed
     /// square), with many points; accurate when x is not too close to the panel.
     fn brute(k: &KPanel, x: DVec3) -> (f64, DVec3, f64) {
-        let ng = 64;
-        // Gauss-Legendre nodes on [0,1] by Newton iteration on P_n.
-        let mut nodes = vec![0.0; ng];
-        let mut weights = vec![0.0; ng];
-        for i in 0..ng {
-            let mut t = (PI * (i as f64 + 0.75) / (ng as f64 + 0.5)).cos();
-            for _ in 0..100 {
-                let (mut p0, mut p1) = (1.0, t);
-                for n in 2..=ng {
-                    let p2 = ((2 * n - 1) as f64 * t * p1 - (n - 1) as f64 * p0) / n as f64;
-                    p0 = p1;
-                    p1 = p2;
-                }
-                let dp = ng as f64 * (t * p1 - p0) / (t * t - 1.0);
-                let dt = p1 / dp;
-                t -= dt;
-                if dt.abs() < 1e-16 {
-                    let (mut p0, mut p1) = (1.0, t);
-                    for n in 2..=ng {
-                        let p2 = ((2 * n - 1) as f64 * t * p1 - (n - 1) as f64 * p0) / n as f64;
-                        p0 = p1;
-                        p1 = p2;
-                    }
-                    let dp = ng as f64 * (t * p1 - p0) / (t * t - 1.0);
-                    nodes[i] = 0.5 * (1.0 - t);
-                    weights[i] = 1.0 / ((1.0 - t * t) * dp * dp);
-                    break;
-                }
-            }
-        }
+        // Gauss-Legendre nodes and weights on [0, 1] (the crate's one generator).
+        let (nodes, weights): (Vec<f64>, Vec<f64>) = crate::axisym::numerics::gauss_legendre(64)
+            .into_iter()
+            .unzip();
         let (mut s, mut g, mut d) = (0.0, DVec3::ZERO, 0.0);
         for tri in 1..k.n - 1 {
             let (a, b, c) = (k.q[0], k.q[tri], k.q[tri + 1]);

@@ -661,6 +661,59 @@ fn make_panel(vertices: &[DVec3], nodes: &[usize]) -> Panel {
     }
 }
 
+/// A uniform hash grid of cubic cells of side `cell` over 3-D points, the crate's one spatial
+/// lookup (vertex merging, symmetry detection). Points are stored by index; [`PointGrid::near`]
+/// yields the indices stored in the 27 cells around a point, which include every stored point
+/// within `cell` of it (a point within `cell` lies at most one cell away along each axis).
+pub(crate) struct PointGrid {
+    cell: f64,
+    map: HashMap<[i64; 3], Vec<usize>>,
+}
+
+impl PointGrid {
+    /// An empty grid with cells of side `cell` (positive and finite).
+    pub(crate) fn new(cell: f64) -> PointGrid {
+        PointGrid {
+            cell,
+            map: HashMap::new(),
+        }
+    }
+
+    /// A grid holding `points`, each stored under its index.
+    pub(crate) fn from_points(points: &[DVec3], cell: f64) -> PointGrid {
+        let mut g = PointGrid::new(cell);
+        for (i, &p) in points.iter().enumerate() {
+            g.insert(p, i);
+        }
+        g
+    }
+
+    fn key(&self, p: DVec3) -> [i64; 3] {
+        let q = (p / self.cell).floor();
+        [q.x as i64, q.y as i64, q.z as i64]
+    }
+
+    /// Stores index `id` at point `p`.
+    pub(crate) fn insert(&mut self, p: DVec3, id: usize) {
+        let k = self.key(p);
+        self.map.entry(k).or_default().push(id);
+    }
+
+    /// The indices stored in the cell of `p` and its 26 neighbours (cells in lexicographic
+    /// offset order, indices in insertion order).
+    pub(crate) fn near(&self, p: DVec3) -> impl Iterator<Item = usize> + '_ {
+        let c = self.key(p);
+        (0..27).flat_map(move |o| {
+            let d = [o / 9 - 1, (o / 3) % 3 - 1, o % 3 - 1];
+            self.map
+                .get(&[c[0] + d[0], c[1] + d[1], c[2] + d[2]])
+                .into_iter()
+                .flatten()
+                .copied()
+        })
+    }
+}
+
 /// Merges points within `tol`: returns the old-to-new index map and the kept points (the first
 /// point of each cluster represents it). A hash grid of cell size `tol` makes this O(n).
 pub fn merge_points(points: &[DVec3], tol: f64) -> (Vec<usize>, Vec<DVec3>) {
@@ -679,36 +732,14 @@ pub fn merge_points(points: &[DVec3], tol: f64) -> (Vec<usize>, Vec<DVec3>) {
         }
         return (map, kept);
     }
-    let mut grid: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
-    let cell = |p: DVec3| -> [i64; 3] {
-        [
-            (p.x / tol).floor() as i64,
-            (p.y / tol).floor() as i64,
-            (p.z / tol).floor() as i64,
-        ]
-    };
+    let mut grid = PointGrid::new(tol);
     for &p in points {
-        let c = cell(p);
-        let mut found = None;
-        'search: for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    if let Some(list) = grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) {
-                        for &k in list {
-                            if kept[k].distance(p) <= tol {
-                                found = Some(k);
-                                break 'search;
-                            }
-                        }
-                    }
-                }
-            }
-        }
+        let found = grid.near(p).find(|&k| kept[k].distance(p) <= tol);
         let idx = match found {
             Some(k) => k,
             None => {
                 kept.push(p);
-                grid.entry(c).or_default().push(kept.len() - 1);
+                grid.insert(p, kept.len() - 1);
                 kept.len() - 1
             }
         };
