@@ -106,7 +106,7 @@ def section3():
     al = ellipsoid_alphas(a, b, b)
     check("3", "prolate 2:1, closed-form alpha0 = quadrature", alpha0, al[0], rtol=1e-8)
     check("3", "prolate 2:1, closed-form beta0 = quadrature", beta0, al[1], rtol=1e-8)
-    # theory.md's values are rounded to 5 decimals: k1 = 0.2100150, k2 = 0.7042104.
+    # The earlier notes' values are rounded to 5 decimals: k1 = 0.2100150, k2 = 0.7042104.
     check("3", "prolate 2:1, k1 = 0.21002 (5 decimals)", alpha0 / (2 - alpha0), 0.21002, atol=5e-6)
     check("3", "prolate 2:1, k2 = 0.70421 (5 decimals)", beta0 / (2 - beta0), 0.70421, atol=5e-6)
     # Thin disk as the limit of an oblate ellipsoid (thin axis 1).

@@ -91,7 +91,7 @@ impl AddedMass {
     }
 
     /// A body of revolution whose symmetry axis is x, about a point on that axis
-    /// (theory.md section 1, [derived] from the rotational symmetry):
+    /// (docs/physics.md section 1, [derived] from the rotational symmetry):
     /// non-zero entries `lambda11`, `lambda22 = lambda33`, `lambda55 = lambda66` and the coupling
     /// `lambda26 = lambda62 = -lambda35 = -lambda53`; `lambda44 = 0` (rotation about the axis of a
     /// body of revolution moves no ideal fluid).
@@ -137,7 +137,7 @@ impl AddedMass {
     /// `r = P - O` is the new point `P` relative to the current one `O`, in the matrix's axes.
     /// Rigid-body kinematics give `U_O = U_P + omega x (O - P)`, i.e. `u_O = T u_P` with
     /// `T = [[I, [r]x], [0, I]]`, and equal kinetic energies give `M_P = T^T M_O T`
-    /// (theory.md section 1, [derived]). Exact, no assumption on the body.
+    /// (docs/physics.md section 1, [derived]). Exact, no assumption on the body.
     pub fn transfer(&self, r: DVec3) -> Self {
         let s = skew(r);
         let mut t = [[0.0; 6]; 6];
@@ -158,7 +158,7 @@ impl AddedMass {
     ///
     /// `q` is the rotation matrix (row-major) whose columns are the new axes expressed in the
     /// current axes, so that components transform as `v_old = q v_new`. Then
-    /// `M_new = diag(q, q)^T M_old diag(q, q)` (theory.md section 1). `q` must be orthogonal; this
+    /// `M_new = diag(q, q)^T M_old diag(q, q)` (docs/physics.md section 1). `q` must be orthogonal; this
     /// is not checked here (see [`is_rotation`]).
     pub fn rotate(&self, q: [[f64; 3]; 3]) -> Self {
         let mut r = [[0.0; 6]; 6];
@@ -294,7 +294,7 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    /// Hand-derived (theory.md section 1): a sphere of added mass m about its centre, moved to
+    /// Hand-derived (docs/physics.md section 1): a sphere of added mass m about its centre, moved to
     /// P = O + (0, 0, d), has lambda44 = lambda55 = m d^2, lambda15 = -m d, lambda24 = +m d.
     #[test]
     fn sphere_transfer_matches_hand_derivation() {

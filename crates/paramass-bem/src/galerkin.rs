@@ -13,7 +13,7 @@
 //! `<W mu, v> = 1/(4 pi) int_S int_S curl_S mu(x) . curl_S v(y) / |x - y| dS_y dS_x`,
 //! `curl_S u = n x grad_S u`.
 //!
-//! For each rigid-body mode `j` with Neumann data `g_j` (generalised normal, theory.md
+//! For each rigid-body mode `j` with Neumann data `g_j` (generalised normal, docs/physics.md
 //! section 3) the Galerkin problem is: find `mu_h` in `V_h` with `<W mu_h, v> = -<g_j, v>` for all
 //! `v` in `V_h`. With `b_j = -<g_j, basis>` and `A = <W basis, basis>`, `A c_j = b_j` and
 //! `lambda_kj = -rho int mu_j g_k = rho b_k . c_j = rho b_k^T A^-1 b_j`: symmetric positive

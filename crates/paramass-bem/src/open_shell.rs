@@ -1,7 +1,7 @@
 //! Zero-thickness open shells (canopies, disks, caps): a doublet sheet with the Neumann condition
 //! on the sheet, solved with constant-strength doublet panels (vortex rings).
 //!
-//! Formulation (theory.md section 3; Katz & Plotkin, *Low-Speed Aerodynamics*, 2nd ed., sec. 10.4
+//! Formulation (docs/physics.md section 3; Katz & Plotkin, *Low-Speed Aerodynamics*, 2nd ed., sec. 10.4
 //! and 12.3): the unknown is the potential jump `mu = phi+ - phi-` across the sheet, `n` pointing
 //! from the - side to the + side. A panel of constant `mu` induces the velocity of a vortex ring
 //! on its edges with circulation `-mu` about `n` (right-hand rule on the panel's vertex order),
@@ -235,7 +235,7 @@ pub(crate) fn apply_edge_treatment(
     }
 }
 
-/// `lambda_kj = -rho sum_i mu_j(i) nk(i) A_i` (theory.md section 3): the added mass of a doublet
+/// `lambda_kj = -rho sum_i mu_j(i) nk(i) A_i` (docs/physics.md section 3): the added mass of a doublet
 /// sheet from the doublet strength and the generalised normals at each panel.
 pub(crate) fn added_mass_of_sheet(
     mesh: &Mesh,
@@ -255,7 +255,7 @@ pub(crate) fn added_mass_of_sheet(
 }
 
 /// Generalised normal of the six rigid-body modes at `c` with normal `n` about `origin`:
-/// `(n, (c - origin) x n)`, the Neumann data of unit motion in each mode (theory.md section 3).
+/// `(n, (c - origin) x n)`, the Neumann data of unit motion in each mode (docs/physics.md section 3).
 pub(crate) fn generalised_normal(c: DVec3, n: DVec3, origin: DVec3) -> [f64; 6] {
     let m = (c - origin).cross(n);
     [n.x, n.y, n.z, m.x, m.y, m.z]

@@ -56,7 +56,7 @@ fn lamb_spheroid(a: f64, b: f64, rho: f64) -> (f64, f64, f64) {
 
 #[test]
 fn lamb_oracle_reproduces_theory_note_values() {
-    // theory.md section 3: prolate a/b = 2: k1 = 0.21002, k2 = 0.70421.
+    // docs/physics.md section 3: prolate a/b = 2: k1 = 0.21002, k2 = 0.70421.
     let (l11, l22, _) = lamb_spheroid(2.0, 1.0, 1.0);
     let v = 4.0 / 3.0 * PI * 2.0;
     assert!((l11 / v - 0.21002).abs() < 1e-5);
@@ -133,7 +133,7 @@ fn spheroids_match_lamb() {
     }
 }
 
-/// Solving about a shifted reference point equals the exact transfer of the matrix (theory.md
+/// Solving about a shifted reference point equals the exact transfer of the matrix (docs/physics.md
 /// section 1): checks the sign of the sway-yaw coupling.
 #[test]
 fn reference_point_shift_matches_transfer() {

@@ -1,7 +1,7 @@
 //! Open shells (doublet sheet) against closed forms, limits and self-convergence.
 //!
 //! Oracles: thin disk broadside `(8/3) rho a^3`, rotation about a diameter `(16/45) rho a^5`,
-//! edgewise and roll 0 (Lamb, *Hydrodynamics*, art. 108/373 limit; theory.md section 3); a closed
+//! edgewise and roll 0 (Lamb, *Hydrodynamics*, art. 108/373 limit; docs/physics.md section 3); a closed
 //! sheet carries interior fluid too, so a sphere gives `(2/3 + 4/3) pi rho a^3 = 2 pi rho a^3`
 //! in translation and 0 in rotation (the interior fluid of a rotating sphere stays at rest).
 

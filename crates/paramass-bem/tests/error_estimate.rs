@@ -45,7 +45,7 @@ fn cases() -> Vec<Case> {
                 (2, 2.0 / 3.0 * PI),
             ],
         });
-        // Prolate spheroid a = 2, b = 1 (theory.md section 3, Lamb art. 114):
+        // Prolate spheroid a = 2, b = 1 (docs/physics.md section 3, Lamb art. 114):
         // e = sqrt(1 - b^2/a^2), alpha0 = 2 (1 - e^2)/e^3 (ln((1+e)/(1-e))/2 - e),
         // beta0 = 1/e^2 - (1 - e^2)/(2 e^3) ln((1+e)/(1-e)), k = alpha/(2 - alpha).
         let e = 0.75f64.sqrt();

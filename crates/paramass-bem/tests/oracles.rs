@@ -61,7 +61,7 @@ fn lamb_ellipsoid(a: [f64; 3], rho: f64) -> [f64; 6] {
 
 #[test]
 fn lamb_quadrature_matches_prolate_closed_form() {
-    // theory.md: prolate a/b = 2 gives k1 = 0.21002, k2 = 0.70421; closed forms in e.
+    // docs/physics.md: prolate a/b = 2 gives k1 = 0.21002, k2 = 0.70421; closed forms in e.
     let (a, b) = (2.0_f64, 1.0_f64);
     let e: f64 = (1.0 - b * b / (a * a)).sqrt();
     let lg = ((1.0 + e) / (1.0 - e)).ln();
@@ -166,7 +166,8 @@ fn sphere_source_formulation_converges_to_the_same_answer() {
         })
         .collect();
     assert!(e[1].abs() < e[0].abs() && e[1].abs() < 0.04, "{e:?}");
-    // Between first order and second order (theory.md: about first order).
+    // Between first order and second order (the source formulation with constant panels is
+    // about first order, docs/physics.md section 3).
     let p = (e[0] / e[1]).abs().log2();
     assert!((0.4..1.5).contains(&p), "source order {p}");
 }

@@ -11,7 +11,7 @@
 //! `lambda11 = -rho 2pi int phi_0 n_x r ds`, `lambda22 = -rho pi int phi_1^(2) n_r r ds`,
 //! `lambda66 = -rho pi int phi_1^(6) g_6 r ds`, `lambda26 = -rho pi int phi_1^(6) n_r r ds`,
 //! and by symmetry `lambda33 = lambda22`, `lambda55 = lambda66`, `lambda35 = -lambda26`
-//! (theory.md section 1). Results are about the point `(reference_x, 0, 0)`.
+//! (docs/physics.md section 1). Results are about the point `(reference_x, 0, 0)`.
 //!
 //! # Formulations
 //! - [`solve_closed`]: closed bodies, direct (Green's identity) formulation for the exterior

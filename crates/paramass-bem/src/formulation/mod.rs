@@ -1,7 +1,7 @@
 //! Closed-body boundary-element formulations for the six rigid-body radiation potentials in an
 //! unbounded ideal fluid, and the added-mass matrix they give.
 //!
-//! Boundary condition for unit motion in mode `j` (theory.md section 3):
+//! Boundary condition for unit motion in mode `j` (docs/physics.md section 3):
 //! `d phi_j / dn = n_j` (`j = 1..3`), `((x - x_ref) x n)_{j-3}` (`j = 4..6`), `n` the unit normal
 //! out of the body into the fluid, `phi_j -> 0` at infinity. Evaluated at panel centroids
 //! (constant-strength panels, collocation at centroids).
@@ -20,7 +20,7 @@
 //!   Neumann condition `1/2 q_i + sum_{k != i} q_k n_i . grad S_k(x_i) = (dphi/dn)_i` (Hess & Smith
 //!   1967, eq. 3.5 with our sign of `G`), then `phi_i = sum_k S_ik q_k`. About first order.
 //!
-//! Added mass (theory.md section 3): `lambda_ij = -rho integral phi_j n_i dS
+//! Added mass (docs/physics.md section 3): `lambda_ij = -rho integral phi_j n_i dS
 //! = -rho sum_k phi_j(k) n_i(k) A_k`, with the generalised normal `n_i` at the centroid.
 //! The exact matrix is symmetric; [`crate::AddedMass::check`] reports the asymmetry of the
 //! numerical one as an error indicator.
@@ -177,7 +177,7 @@ pub fn generalized_normals(mesh: &Mesh, x_ref: DVec3) -> Vec<[f64; 6]> {
         .collect()
 }
 
-/// `lambda_ij = -rho sum_k phi_j(k) n_i(k) A_k` (theory.md section 3).
+/// `lambda_ij = -rho sum_k phi_j(k) n_i(k) A_k` (docs/physics.md section 3).
 pub fn added_mass_from_potential(
     mesh: &Mesh,
     normals: &[[f64; 6]],

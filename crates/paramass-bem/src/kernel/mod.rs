@@ -1,7 +1,7 @@
 //! Influence integrals of flat polygonal panels for the Rankine kernel.
 //!
 //! Green's function of the Laplacian in 3-D, `G(x, y) = -1 / (4 pi |x - y|)` (so that
-//! `lap G = delta`; theory.md section 3). For a flat panel `P` with unit normal `n` (right-hand
+//! `lap G = delta`; docs/physics.md section 3). For a flat panel `P` with unit normal `n` (right-hand
 //! rule on the vertex order) this module gives, at a field point `x`:
 //!
 //! * the **source potential** `S(x) = integral_P G(x, y) dS_y`,

@@ -399,7 +399,7 @@ pub fn sheet_mesh(
     Mesh::new(v, &faces)
 }
 
-/// Lamb's coefficients of a triaxial ellipsoid (Lamb, *Hydrodynamics*, art. 114; theory.md
+/// Lamb's coefficients of a triaxial ellipsoid (Lamb, *Hydrodynamics*, art. 114; docs/physics.md
 /// section 3): `alpha_i = a1 a2 a3 int_0^inf dl / ((a_i^2 + l) Delta)`,
 /// `Delta = sqrt((a1^2 + l)(a2^2 + l)(a3^2 + l))`, by Gauss-Legendre in `s = ln l` over
 /// `[ln(1e-8 min a^2), ln(1e10 max a^2)]` plus the tail `int_L^inf l^-5/2 = 2/3 L^-3/2` and the
