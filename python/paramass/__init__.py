@@ -259,8 +259,9 @@ def added_mass(
     fixes them). ``rho``: fluid density, kg/m^3 in [1e-9, 1e5]; ``about``: the reference
     point, m.
 
-    Options: ``formulation`` ``auto`` (closed-direct for watertight meshes, open-doublet for
-    meshes with free edges), ``closed`` or ``open``; ``method`` ``direct`` or ``source`` (closed
+    Options: ``formulation`` ``auto`` (closed-direct for watertight meshes; for meshes with
+    free edges the Galerkin doublet sheet, or the constant doublets of the block-circulant
+    path when a large mesh has a detected cyclic symmetry), ``closed`` or ``open``; ``method`` ``direct`` or ``source`` (closed
     bodies); ``solver`` ``auto``, ``lu`` or ``gmres``; ``symmetry`` ``auto`` (detect a cyclic
     symmetry of an open sheet) or ``none``; ``merge`` merges near-duplicate vertices as the
     file readers do; ``memory_limit_bytes`` caps the planned memory.
