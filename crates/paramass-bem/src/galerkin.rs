@@ -628,6 +628,51 @@ pub struct MeshMeasures {
     pub min_angle_deg: f64,
 }
 
+/// The ranges of [`MeshMeasures`] over the meshes on which [`error_estimate`] was measured
+/// (the 6 sheets x 11 families of `mesh::families`, seed 11, at about 500, 1000 and 3000
+/// panels; 2026-12-16): smallest triangle angle 0.38 degrees, free-edge grading up to 11.1,
+/// mean free-edge segment up to 0.124 sqrt(area), faceting measure up to 0.0154. Inside them the
+/// estimate covered 98.5 % of the cases; outside, it was not measured.
+pub const SURVEYED: MeshMeasures = MeshMeasures {
+    facet: 0.0154,
+    edge_h: 0.124,
+    edge_grading: 11.1,
+    min_angle_deg: 0.38,
+};
+
+/// What is wrong with a sheet mesh for this solver, as sentences: each measure outside the
+/// range [`SURVEYED`] on which the error estimate was measured, named with its value and that
+/// range. Empty for a mesh like the surveyed ones. (Orientation and degenerate panels are
+/// errors of `validate_sheet`, not warnings.)
+pub fn measure_warnings(m: &MeshMeasures) -> Vec<String> {
+    let mut w = Vec::new();
+    if m.min_angle_deg < SURVEYED.min_angle_deg {
+        w.push(format!(
+            "slivers: the smallest triangle angle is {:.2} deg, below the {:.2} deg of the meshes the error estimate was measured on; the estimate may not hold",
+            m.min_angle_deg, SURVEYED.min_angle_deg
+        ));
+    }
+    if m.edge_grading > SURVEYED.edge_grading {
+        w.push(format!(
+            "badly graded free edge: neighbouring triangles at the free edge differ in width by up to {:.1}x (the error estimate was measured up to {:.1}x); the estimate may not hold",
+            m.edge_grading, SURVEYED.edge_grading
+        ));
+    }
+    if m.edge_h > SURVEYED.edge_h {
+        w.push(format!(
+            "coarse free edge: its mean segment is {:.3} sqrt(area) (the error estimate was measured up to {:.3}, about 500 panels on a disk); refine the mesh, at least at the free edge",
+            m.edge_h, SURVEYED.edge_h
+        ));
+    }
+    if m.facet > SURVEYED.facet {
+        w.push(format!(
+            "coarsely faceted sheet: (kappa h)^2 / 4 = {:.3} on average (the error estimate was measured up to {:.4}); refine the mesh where it is curved",
+            m.facet, SURVEYED.facet
+        ));
+    }
+    w
+}
+
 fn mesh_measures(tris: &[Tri], mesh: &Mesh) -> MeshMeasures {
     use std::collections::HashMap;
     let key = |a: DVec3, b: DVec3| {

@@ -539,7 +539,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                 assembly_time_s: s.assembly_time_s,
                 solve_time_s: s.solve_time_s,
                 error_estimate,
-                warnings: Vec::new(),
+                warnings: galerkin::measure_warnings(&s.measures),
                 fields: Some(Fields {
                     normal_velocity: s.normal_velocity,
                     unknown: s.doublet,
@@ -618,6 +618,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
             transfer_modes(q, r);
         }
     }
+    warnings.append(&mut sol.warnings);
     sol.warnings = warnings;
     Ok(sol)
 }

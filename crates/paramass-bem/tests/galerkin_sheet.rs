@@ -235,3 +235,35 @@ fn error_estimate_covers_the_true_error() {
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+/// The warnings name what lies outside the meshes the error estimate was measured on: none for
+/// a 500-panel Delaunay disk (inside the survey), a coarse free edge for a 40-panel one (its
+/// mean free-edge segment is several times the surveyed 0.124 sqrt(area)), and each measure by
+/// name when it is out of range.
+#[test]
+fn mesh_warnings_name_what_is_outside_the_survey() {
+    let warn = |panels: usize| {
+        let mesh = sheet_mesh(Sheet::Disk { a: 1.0 }, Family::Delaunay, panels, 3).unwrap();
+        solve(&Body::Mesh(mesh), &SolveOptions::default())
+            .unwrap()
+            .warnings
+    };
+    assert!(warn(500).is_empty(), "{:?}", warn(500));
+    let coarse = warn(40);
+    assert!(
+        coarse.len() == 1 && coarse[0].starts_with("coarse free edge"),
+        "{coarse:?}"
+    );
+    let bad = galerkin::MeshMeasures {
+        facet: 0.05,
+        edge_h: 0.05,
+        edge_grading: 30.0,
+        min_angle_deg: 0.1,
+    };
+    let w = galerkin::measure_warnings(&bad);
+    assert_eq!(w.len(), 3, "{w:?}");
+    assert!(w[0].starts_with("slivers: the smallest triangle angle is 0.10 deg"));
+    assert!(w[1].starts_with("badly graded free edge"));
+    assert!(w[2].starts_with("coarsely faceted sheet"));
+    assert!(galerkin::measure_warnings(&galerkin::SURVEYED).is_empty());
+}
