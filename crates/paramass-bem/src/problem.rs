@@ -32,7 +32,7 @@ use serde::Serialize;
 use crate::axisym::{self, AxisymError, AxisymOptions, Meridian};
 use crate::formulation::{self, BemError, Formulation, Options, Progress};
 use crate::galerkin::{self, GalerkinOptions};
-use crate::mesh::{diagnose, Mesh, MeshError};
+use crate::mesh::{diagnose, recombine, Mesh, MeshError};
 use crate::open_shell::{self, EdgeTreatment, OpenShellError};
 use crate::solve::{self, GmresOptions, SolverChoice, SolverUsed};
 use crate::symmetry::{self, CyclicSymmetry};
@@ -443,11 +443,26 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
     } else {
         method
     };
-    let sym = if method == Method::OpenGalerkin {
+    let mut sym = if method == Method::OpenGalerkin {
         None
     } else {
         sym
     };
+    // Constant doublets are biased low on triangles: a detected-symmetric triangulation whose
+    // triangles pair into the quadrilaterals it was split from (an STL of a quad mesh, such as
+    // `paramass canopy --stl`) is solved as those quadrilaterals, if the symmetry survives.
+    let mut recombined = None;
+    if method == Method::OpenDoublet && matches!(opts.symmetry, SymmetryChoice::Auto) {
+        if let (Some(s0), Some(rc)) = (sym, recombine::recombine_triangles(&local)) {
+            if let Some(s1) = symmetry::detect_cyclic(&rc.mesh, DETECT_TOLERANCE, DETECT_MAX_ORDER)
+                .filter(|s1| s1.order == s0.order)
+            {
+                sym = Some(s1);
+                recombined = Some(rc);
+            }
+        }
+    }
+    let solved: &Mesh = recombined.as_ref().map_or(&local, |r| &r.mesh);
     let order = match (&sym, method) {
         (Some(s), Method::OpenDoublet) => s.order,
         _ => 1,
@@ -553,7 +568,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
             let (s, solver) = match &sym {
                 Some(sy) => (
                     symmetry::solve_open_symmetric(
-                        &local,
+                        solved,
                         opts.density,
                         DVec3::ZERO,
                         edge,
@@ -564,7 +579,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                 ),
                 None => (
                     open_shell::solve_open(
-                        &local,
+                        solved,
                         opts.density,
                         DVec3::ZERO,
                         edge,
@@ -609,6 +624,26 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
             }
         }
     };
+    if let Some(rc) = &recombined {
+        // Fields back on the input's panels: each quadrilateral's values on both its triangles.
+        if let Some(f) = &mut sol.fields {
+            let spread = |x: &[[f64; 6]]| {
+                let mut out = vec![[0.0; 6]; n];
+                for (v, src) in x.iter().zip(&rc.sources) {
+                    for &i in src {
+                        out[i] = *v;
+                    }
+                }
+                out
+            };
+            f.normal_velocity = spread(&f.normal_velocity);
+            f.unknown = spread(&f.unknown);
+        }
+        warnings.push(format!(
+            "{} pairs of neighbouring triangles were solved as the {} quadrilaterals they form (constant doublets are biased low on triangles; mesh::recombine)",
+            rc.merged, rc.merged
+        ));
+    }
     // About the reference point: exact rigid-body transfer of the matrix and of the fields.
     sol.added_mass = sol.added_mass.transfer(r);
     if let Some(f) = &mut sol.fields {

@@ -440,8 +440,9 @@ fn probe_numbers() {
 
 /// Issue 8 item 3: a gored canopy written as binary STL (single precision, each quad split into
 /// two triangles) and read back has its 20-fold symmetry found by `paramass_bem::solve`
-/// without being told, and the block-circulant result equals the dense solve of the same
-/// triangles (to the single-precision symmetry of the file).
+/// without being told, its triangles paired back into the quadrilaterals they were split from
+/// (`mesh::recombine`), and the block-circulant result equals the dense solve of the original
+/// quadrilateral mesh (to the single precision of the file).
 #[test]
 fn symmetry_of_a_gored_canopy_stl_is_detected_and_used() {
     use paramass_bem::mesh::io::{parse_mesh, write_stl_binary, Format};
@@ -460,6 +461,7 @@ fn symmetry_of_a_gored_canopy_stl_is_detected_and_used() {
     let mesh = surface_mesh(&canopy, &gored, 8);
     let stl = parse_mesh(&write_stl_binary(&mesh), Format::Stl, "canopy.stl").unwrap();
     assert_eq!(stl.len(), 2 * mesh.len());
+    let stl_panels = stl.len();
     let body = Body::Mesh(stl);
     // Constant doublets asked for: a mesh this small would otherwise go to the dense Galerkin
     // sheet, which does not use the symmetry.
@@ -472,8 +474,16 @@ fn symmetry_of_a_gored_canopy_stl_is_detected_and_used() {
     assert_eq!(sym.order, 20);
     assert!(sym.detected);
     assert!((DVec3::from(sym.axis).cross(DVec3::X)).length() < 1e-9);
+    assert!(
+        auto.warnings
+            .iter()
+            .any(|w| w.contains("pairs of triangles")),
+        "{:?}",
+        auto.warnings
+    );
+    assert_eq!(auto.panels, stl_panels);
     let dense = solve(
-        &body,
+        &Body::Mesh(mesh),
         &SolveOptions {
             symmetry: SymmetryChoice::None,
             ..constant

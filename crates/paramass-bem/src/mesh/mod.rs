@@ -15,6 +15,7 @@ pub mod diagnose;
 pub mod families;
 pub mod generate;
 pub mod io;
+pub mod recombine;
 
 use glam::DVec3;
 use std::collections::HashMap;
