@@ -477,7 +477,7 @@ fn symmetry_of_a_gored_canopy_stl_is_detected_and_used() {
     assert!(
         auto.warnings
             .iter()
-            .any(|w| w.contains("pairs of triangles")),
+            .any(|w| w.contains("pairs of neighbouring triangles")),
         "{:?}",
         auto.warnings
     );
