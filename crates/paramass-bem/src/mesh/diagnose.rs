@@ -101,14 +101,11 @@ impl Topology {
 
 /// Analyses the edges of `mesh`.
 pub fn topology(mesh: &Mesh) -> Topology {
-    let mut edges: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
-    for (pi, p) in mesh.panels.iter().enumerate() {
-        let n = p.node_slice();
-        for k in 0..n.len() {
-            let (a, b) = (n[k], n[(k + 1) % n.len()]);
-            edges.entry((a.min(b), a.max(b))).or_default().push(pi);
-        }
-    }
+    let edges: HashMap<(usize, usize), Vec<usize>> = mesh
+        .edge_uses()
+        .into_iter()
+        .map(|(e, uses)| (e, uses.into_iter().map(|(pi, _)| pi).collect()))
+        .collect();
     let mut free_edges = Vec::new();
     let mut nonmanifold = Vec::new();
     // Union-find over panels sharing an edge.

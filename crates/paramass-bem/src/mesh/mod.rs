@@ -414,18 +414,38 @@ impl Mesh {
         self.panels.iter().fold(0.0, |a, p| a.max(p.diameter))
     }
 
-    /// Topology and geometry checks (see [`MeshReport`]).
-    pub fn check(&self) -> MeshReport {
-        // Undirected edge -> list of (panel, direction +1 if stored as (lo, hi)).
-        let mut edges: HashMap<(usize, usize), Vec<(usize, bool)>> = HashMap::new();
+    /// The panels using each undirected edge `(lo, hi)` of vertex indices, as `(panel, k)`
+    /// with `k` the panel's local edge from node `k` to node `k + 1` (in panel order).
+    pub fn edge_uses(&self) -> HashMap<(usize, usize), Vec<(usize, usize)>> {
+        let mut edges: HashMap<(usize, usize), Vec<(usize, usize)>> = HashMap::new();
         for (pi, p) in self.panels.iter().enumerate() {
             let n = p.node_slice();
             for k in 0..n.len() {
                 let (a, b) = (n[k], n[(k + 1) % n.len()]);
-                let key = (a.min(b), a.max(b));
-                edges.entry(key).or_default().push((pi, a < b));
+                edges.entry((a.min(b), a.max(b))).or_default().push((pi, k));
             }
         }
+        edges
+    }
+
+    /// Topology and geometry checks (see [`MeshReport`]).
+    pub fn check(&self) -> MeshReport {
+        // Undirected edge -> list of (panel, true if the panel runs it as (lo, hi)).
+        let edges: HashMap<(usize, usize), Vec<(usize, bool)>> = self
+            .edge_uses()
+            .into_iter()
+            .map(|(e, uses)| {
+                (
+                    e,
+                    uses.into_iter()
+                        .map(|(pi, k)| {
+                            let n = self.panels[pi].node_slice();
+                            (pi, n[k] < n[(k + 1) % n.len()])
+                        })
+                        .collect(),
+                )
+            })
+            .collect();
         let mut keys: Vec<_> = edges.keys().copied().collect();
         keys.sort_unstable();
         let mut free = 0;
@@ -523,14 +543,7 @@ impl Mesh {
     /// mesh hides an input error.
     pub fn reorient(&mut self) -> usize {
         let n = self.panels.len();
-        let mut edges: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
-        for (pi, p) in self.panels.iter().enumerate() {
-            let nn = p.node_slice();
-            for k in 0..nn.len() {
-                let (a, b) = (nn[k], nn[(k + 1) % nn.len()]);
-                edges.entry((a.min(b), a.max(b))).or_default().push(pi);
-            }
-        }
+        let edges = self.edge_uses();
         let directed = |p: &Panel, a: usize, b: usize| -> bool {
             let nn = p.node_slice();
             (0..nn.len()).any(|k| nn[k] == a && nn[(k + 1) % nn.len()] == b)
@@ -548,7 +561,7 @@ impl Mesh {
                 let nn: Vec<usize> = self.panels[pi].node_slice().to_vec();
                 for k in 0..nn.len() {
                     let (a, b) = (nn[k], nn[(k + 1) % nn.len()]);
-                    for &q in &edges[&(a.min(b), a.max(b))] {
+                    for &(q, _) in &edges[&(a.min(b), a.max(b))] {
                         if q == pi || comp[q] != usize::MAX {
                             continue;
                         }

@@ -22,7 +22,6 @@
 
 use super::{Mesh, MeshError};
 use glam::DVec3;
-use std::collections::HashMap;
 
 /// Largest angle between the normals of two triangles merged into one quadrilateral, degrees.
 pub const MAX_FOLD_DEG: f64 = 15.0;
@@ -48,14 +47,7 @@ pub fn recombine_triangles(mesh: &Mesh) -> Option<Recombined> {
         return None;
     }
     let v = &mesh.vertices;
-    let key = |a: usize, b: usize| (a.min(b), a.max(b));
-    let mut by_edge: HashMap<(usize, usize), Vec<(usize, usize)>> = HashMap::new();
-    for (i, p) in mesh.panels.iter().enumerate() {
-        for k in 0..3 {
-            let (a, b) = (p.nodes[k], p.nodes[(k + 1) % 3]);
-            by_edge.entry(key(a, b)).or_default().push((i, k));
-        }
-    }
+    let by_edge = mesh.edge_uses();
     let cos_fold = MAX_FOLD_DEG.to_radians().cos();
     // Candidates: (quality in degrees, edge, first triangle, second, corners).
     type Candidate = (f64, (usize, usize), usize, usize, [usize; 4]);
