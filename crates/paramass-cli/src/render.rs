@@ -320,6 +320,36 @@ pub fn comparison(c: &Comparison) -> String {
 }
 
 /// Where a coefficient comes from.
+/// The infinite-mass opening load of an engineering report as one sentence: `Cx q CdS0 = a x q
+/// Pa x S m^2 = F kN` and `(Cx from ...)` separated by `gap`, or what the load needs. `times` and
+/// `m2` are the multiplication sign and the unit of area (`x`, `m^2` on a terminal; `×`, `m²`
+/// on the report page).
+pub fn infinite_mass_load(
+    r: &paramass::engineering::EngineeringReport,
+    times: &str,
+    m2: &str,
+    gap: &str,
+) -> String {
+    let (l, d) = (&r.infinite_mass_load, &r.derived);
+    match (l.force_n, l.cx) {
+        (Some(f), Some(cx)) => format!(
+            "Cx q CdS0 = {} {times} {} Pa {times} {} {m2} = {} kN{gap}(Cx from {})",
+            sig(cx, 3),
+            sig(d.dynamic_pressure_pa, 5),
+            sig(d.drag_area_m2, 4),
+            sig(f / 1000.0, 4),
+            l.cx_source
+                .as_ref()
+                .map(coefficient_source)
+                .unwrap_or_default()
+        ),
+        _ => format!(
+            "needs canopy.cx: the catalogue has no opening-force coefficient for {}",
+            r.canopy_name
+        ),
+    }
+}
+
 pub fn coefficient_source(s: &CoefficientSource) -> String {
     match s {
         CoefficientSource::Deck => "deck".into(),

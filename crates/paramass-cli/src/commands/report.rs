@@ -586,7 +586,6 @@ struct Coefficient {
 }
 
 fn engineering(r: &EngineeringReport) -> EngineeringPart {
-    let d = &r.derived;
     let o = |x: Option<f64>, k: usize| opt(x, 1.0, k);
     let table = Table {
         caption: "Added mass at full inflation (paramass run)".into(),
@@ -640,24 +639,7 @@ fn engineering(r: &EngineeringReport) -> EngineeringPart {
                 .collect(),
         })
         .collect();
-    let l = &r.infinite_mass_load;
-    let infinite_mass = match (l.force_n, l.cx) {
-        (Some(f), Some(cx)) => format!(
-            "Cx q CdS0 = {} × {} Pa × {} m² = {} kN (Cx from {})",
-            sig(cx, 3),
-            sig(d.dynamic_pressure_pa, 5),
-            sig(d.drag_area_m2, 4),
-            sig(f / 1000.0, 4),
-            l.cx_source
-                .as_ref()
-                .map(render::coefficient_source)
-                .unwrap_or_default()
-        ),
-        _ => format!(
-            "needs canopy.cx: the catalogue has no opening-force coefficient for {}",
-            r.canopy_name
-        ),
-    };
+    let infinite_mass = render::infinite_mass_load(r, "×", "m²", " ");
     EngineeringPart {
         table,
         notes,

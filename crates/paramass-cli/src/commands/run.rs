@@ -294,24 +294,10 @@ pub fn render(r: &EngineeringReport, regime: Option<&paramass::opening::RegimeRe
         }
     }
     out.push_str("\nPeak opening load, infinite mass\n");
-    let l = &r.infinite_mass_load;
-    match (l.force_n, l.cx) {
-        (Some(f), Some(cx)) => out.push_str(&format!(
-            "  Cx q CdS0 = {} x {} Pa x {} m^2 = {} kN  (Cx from {})\n",
-            sig(cx, 3),
-            sig(d.dynamic_pressure_pa, 5),
-            sig(d.drag_area_m2, 4),
-            sig(f / 1000.0, 4),
-            l.cx_source
-                .as_ref()
-                .map(render::coefficient_source)
-                .unwrap_or_default()
-        )),
-        _ => out.push_str(&format!(
-            "  needs canopy.cx: the catalogue has no opening-force coefficient for {}\n",
-            r.canopy_name
-        )),
-    }
+    out.push_str(&format!(
+        "  {}\n",
+        render::infinite_mass_load(r, "x", "m^2", "  ")
+    ));
     out.push_str("\nAssumptions\n");
     for s in &r.assumptions {
         out.push_str(&format!("  - {}\n", render::assumption(s)));
