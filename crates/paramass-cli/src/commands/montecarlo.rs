@@ -827,14 +827,7 @@ fn merge_study(a: &MergeArgs, inputs: &[&std::path::Path]) -> anyhow::Result<()>
         let mut out = csv::Writer::from_writer(Vec::new());
         match &header {
             None => {
-                let expected: Vec<String> = c.summary["parameters"]
-                    .as_array()
-                    .map(|p| {
-                        p.iter()
-                            .filter_map(|x| x.as_str().map(String::from))
-                            .collect()
-                    })
-                    .unwrap_or_default();
+                let expected = parameter_names(&c.summary);
                 let want = csv_header(&expected.iter().map(String::as_str).collect::<Vec<_>>());
                 if h.iter().ne(want.iter().map(|s| s.as_bytes())) {
                     return Err(bad_input(format!(
@@ -996,14 +989,7 @@ fn merge_study(a: &MergeArgs, inputs: &[&std::path::Path]) -> anyhow::Result<()>
     if a.json {
         return print_json(&v);
     }
-    let parameters: Vec<String> = v["parameters"]
-        .as_array()
-        .map(|p| {
-            p.iter()
-                .filter_map(|x| x.as_str().map(String::from))
-                .collect()
-        })
-        .unwrap_or_default();
+    let parameters = parameter_names(&v);
     print_out(&render_statistics(
         meta.seed,
         &meta.method.to_string(),
@@ -1016,4 +1002,16 @@ fn merge_study(a: &MergeArgs, inputs: &[&std::path::Path]) -> anyhow::Result<()>
         }
     }
     Ok(())
+}
+
+/// The dispersed parameters' names of a study's `summary.json` (its `parameters` array).
+fn parameter_names(summary: &serde_json::Value) -> Vec<String> {
+    summary["parameters"]
+        .as_array()
+        .map(|p| {
+            p.iter()
+                .filter_map(|x| x.as_str().map(String::from))
+                .collect()
+        })
+        .unwrap_or_default()
 }
