@@ -451,27 +451,11 @@ pub fn ellipsoid_diagonal(a: [f64; 3]) -> [f64; 6] {
     out
 }
 
-/// Complete elliptic integral of the second kind `E(m)`, `m = e^2` (arithmetic-geometric mean;
-/// Abramowitz & Stegun 17.6).
+/// Complete elliptic integral of the second kind `E(m)`, `m = e^2`, `0 <= m <= 1`: the
+/// arithmetic-geometric mean of [`crate::axisym::ring::ellip_ke`] (Abramowitz & Stegun 17.6;
+/// `E` within 1e-15 relative for `m <= 0.999`) with `m1 = 1 - m`.
 pub fn elliptic_e(m: f64) -> f64 {
-    let (mut a, mut b) = (1.0f64, (1.0 - m).sqrt());
-    let mut c2 = m;
-    let mut sum = 0.5 * c2;
-    let mut pow = 0.5;
-    for _ in 0..40 {
-        let an = 0.5 * (a + b);
-        let bn = (a * b).sqrt();
-        let cn = 0.5 * (a - b);
-        pow *= 2.0;
-        sum += pow * cn * cn;
-        a = an;
-        b = bn;
-        c2 = cn * cn;
-        if c2 < 1e-32 {
-            break;
-        }
-    }
-    PI / (2.0 * a) * (1.0 - sum)
+    crate::axisym::ring::ellip_ke(m, 1.0 - m).1
 }
 
 /// The exact diagonal (density 1) of each sheet about the origin (the rim centre), in the
@@ -583,6 +567,7 @@ mod tests {
         // E(0) = pi/2, E(0.5) = 1.3506438810476755 (A&S table 17.1)
         assert!((elliptic_e(0.0) - PI / 2.0).abs() < 1e-14);
         assert!((elliptic_e(0.5) - 1.350_643_881_047_675_5).abs() < 1e-12);
+        assert!((elliptic_e(1.0) - 1.0).abs() < 1e-14);
         // thin elliptic disk broadside against (4/3) pi a b^2 / E(e)
         let e = ellipsoid_diagonal([1e-7, 1.0, 0.5]);
         let broad = 4.0 / 3.0 * PI * 0.25 / elliptic_e(0.75);
