@@ -102,8 +102,11 @@ fn sphere_observed_second_order_and_richardson() {
             (order - 2.0).abs() < 0.15 && (order2 - 2.0).abs() < 0.15,
             "{order} {order2}"
         );
-        // Self-convergence order without the oracle, then Richardson.
-        let p = ((f(0) - f(1)) / (f(1) - f(2))).log2();
+        // Self-convergence order without the oracle (the crate's helper, mesh sizes 4 : 2 : 1),
+        // then Richardson.
+        let p =
+            paramass_bem::convergence::observed_order_scalar([4.0, 2.0, 1.0], [f(0), f(1), f(2)])
+                .unwrap_or(f64::NAN);
         assert!((p - 2.0).abs() < 0.15, "{p}");
         let rich = paramass_bem::convergence::richardson_scalar(f(1), f(2), 2.0, 1.0, p);
         assert!((rich / exact - 1.0).abs() < 2e-6, "{}", rich / exact - 1.0);

@@ -22,9 +22,12 @@ fn sheet(m: &Meridian, x_ref: f64) -> AxisymAddedMass {
     .unwrap()
 }
 
-/// Observed order from three solutions on meshes refined by 2, and the Richardson estimate.
+/// Observed order from three solutions on meshes refined by 2, and the Richardson estimate:
+/// the crate's [`paramass_bem::convergence`] helpers (mesh sizes 4 : 2 : 1). Non-monotone levels
+/// give no order, here NaN, which fails the callers' range checks.
 fn order_and_richardson(f: [f64; 3]) -> (f64, f64) {
-    let p = ((f[0] - f[1]) / (f[1] - f[2])).abs().log2();
+    let p =
+        paramass_bem::convergence::observed_order_scalar([4.0, 2.0, 1.0], f).unwrap_or(f64::NAN);
     (
         p,
         paramass_bem::convergence::richardson_scalar(f[1], f[2], 2.0, 1.0, p),

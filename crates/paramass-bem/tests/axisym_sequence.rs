@@ -51,7 +51,8 @@ fn cap_sequence_is_second_order() {
         inflation_sequence(&frames, &AxisymOptions::default()).unwrap()[1].d_l11
     };
     let (d1, d2, d3) = (deriv(0.04), deriv(0.02), deriv(0.01));
-    let p = ((d1 - d2) / (d2 - d3)).log2();
+    let p = paramass_bem::convergence::observed_order_scalar([0.04, 0.02, 0.01], [d1, d2, d3])
+        .unwrap_or(f64::NAN);
     assert!((p - 2.0).abs() < 0.2, "{p}");
     assert!(d3 > 0.0, "a deepening cap gains axial added mass");
 }
