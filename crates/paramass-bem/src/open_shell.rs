@@ -393,19 +393,28 @@ pub mod generate {
         revolve(&meridian, n_az)
     }
 
-    /// A spherical cap of radius `a` centred at the origin, apex at x = +a, from polar angle
-    /// `vent` (0: no vent) to `half_angle` (pi/2: hemisphere), `n_r` rings (clustered towards
-    /// the free edges or uniform in angle), `n_az` panels around.
+    /// A spherical cap: the shell of [`crate::axisym::CapGeometry::new`]`(sphere_radius,
+    /// half_angle, vent_radius)`, the same arguments, units and placement as
+    /// [`crate::axisym::Meridian::spherical_cap`] (rim in the plane x = 0, apex at `x = depth`,
+    /// bulging toward `+x`), revolved about x: `n_r` rings from the vent (or apex) to the rim,
+    /// clustered towards the free edges or uniform in polar angle, `n_az` panels around.
+    ///
+    /// # Errors
+    /// [`MeshError::Shape`] for the cap's parameters (those of `CapGeometry::new`), then the
+    /// errors of the revolved mesh.
     pub fn spherical_cap(
-        a: f64,
+        sphere_radius: f64,
         half_angle: f64,
-        vent: f64,
+        vent_radius: f64,
         n_r: usize,
         n_az: usize,
         cluster: bool,
     ) -> Result<Mesh, MeshError> {
+        let cap = crate::axisym::CapGeometry::new(sphere_radius, half_angle, vent_radius)
+            .map_err(MeshError::Shape)?;
+        let vented = cap.vented();
         let u: Vec<f64> = if cluster {
-            clustered(n_r, vent > 0.0)
+            clustered(n_r, vented)
         } else {
             (0..=n_r).map(|i| i as f64 / n_r as f64).collect()
         };
@@ -413,15 +422,8 @@ pub mod generate {
             .into_iter()
             .enumerate()
             .map(|(i, u)| {
-                let t = vent + (half_angle - vent) * u;
-                (
-                    a * t.cos(),
-                    if i == 0 && vent == 0.0 {
-                        0.0
-                    } else {
-                        a * t.sin()
-                    },
-                )
+                let (x, r) = cap.point(cap.polar_angle(u));
+                (x, if i == 0 && !vented { 0.0 } else { r })
             })
             .collect();
         revolve(&meridian, n_az)

@@ -84,17 +84,20 @@ fn generators_have_the_right_kind_and_geometry() {
     let d = Meridian::disk(1.5, 10, Spacing::Cosine).unwrap();
     assert_eq!(d.kind(), MeridianKind::Open);
     assert_eq!(d.rs()[10], 1.5);
+    // Rim in the plane x = 0, apex at x = depth (the placement convention of generated shells).
     let h = Meridian::spherical_cap(1.0, PI / 2.0, 0.0, 32, Spacing::EDGE).unwrap();
-    assert_eq!(h.points()[0], (0.0, 0.0));
+    let apex = h.points()[0];
+    assert!((apex.0 - 1.0).abs() < 1e-15 && apex.1 == 0.0);
     let rim = h.points()[32];
-    assert!((rim.0 + 1.0).abs() < 1e-15 && (rim.1 - 1.0).abs() < 1e-15);
+    assert!(rim.0 == 0.0 && (rim.1 - 1.0).abs() < 1e-15);
     let v = Meridian::spherical_cap(1.0, 2.0, 0.2, 32, Spacing::Cosine).unwrap();
     assert!((v.rs()[0] - 0.2).abs() < 1e-15);
     assert!(v.check_monotonic(Coordinate::X).is_ok());
     assert!(v.check_monotonic(Coordinate::R).is_err());
     let c = Meridian::spherical_cap_from_depth(1.0, 0.25, 16, Spacing::Uniform).unwrap();
-    let last = c.points()[16];
-    assert!((last.0 + 0.25).abs() < 1e-14 && (last.1 - 1.0).abs() < 1e-14);
+    let (first, last) = (c.points()[0], c.points()[16]);
+    assert!((first.0 - 0.25).abs() < 1e-14 && first.1 == 0.0);
+    assert!(last.0 == 0.0 && (last.1 - 1.0).abs() < 1e-14);
     // A closed meridian given in the other direction is oriented internally.
     let rev = s.reversed();
     assert!(rev.signed_volume() < 0.0);

@@ -7,7 +7,7 @@
 
 use glam::DVec3;
 use paramass_bem::axisym::{
-    solve_closed, solve_sheet, AxisymAddedMass, AxisymOptions, Meridian, Spacing,
+    solve_closed, solve_sheet, AxisymAddedMass, AxisymOptions, CapGeometry, Meridian, Spacing,
 };
 use std::f64::consts::PI;
 
@@ -102,13 +102,14 @@ fn hemisphere_self_convergence() {
     let mut v = [[0.0; 4]; 3];
     for (k, n) in ns.into_iter().enumerate() {
         let m = Meridian::spherical_cap(1.0, PI / 2.0, 0.0, n, Spacing::EDGE).unwrap();
-        let c = sheet(&m, -1.0);
+        // About the sphere's centre (the origin: the rim lies in x = 0).
+        let c = sheet(&m, 0.0);
         assert!(
             c.l55.abs() < 2e-4 * c.l22 && c.l26.abs() < 2e-2 * c.l22,
             "{c:?}"
         );
-        // About the apex (the origin).
-        let r = sheet(&m, 0.0);
+        // About the apex (x = 1).
+        let r = sheet(&m, 1.0);
         v[0][k] = r.l11;
         v[1][k] = r.l22;
         v[2][k] = r.l55;
@@ -139,7 +140,8 @@ fn cap_tends_to_disk() {
     let mut prev = f64::INFINITY;
     for depth in [0.1, 0.03, 0.01] {
         let m = Meridian::spherical_cap_from_depth(1.0, depth, 48, Spacing::EDGE).unwrap();
-        let r = sheet(&m, 0.0);
+        // About the apex (x = depth).
+        let r = sheet(&m, depth);
         let e = (r.l11 / DISK_L11 - 1.0).abs();
         let e55 = (r.l55 / DISK_L55 - 1.0).abs();
         assert!(e < prev, "{depth}: {e}");
@@ -194,7 +196,8 @@ fn cap_closes_up_to_sphere() {
     for gap in [0.2, 0.1, 0.05] {
         let r = |n| {
             let m = Meridian::spherical_cap(1.0, PI - gap, 0.0, n, Spacing::EDGE).unwrap();
-            sheet(&m, -1.0)
+            // About the sphere's centre.
+            sheet(&m, CapGeometry::new(1.0, PI - gap, 0.0).unwrap().centre_x())
         };
         let (c, f) = (r(64), r(128));
         let l11 = (4.0 * f.l11 - c.l11) / 3.0;
@@ -220,7 +223,8 @@ fn cap_closes_up_to_sphere() {
 fn vented_cap_tends_to_unvented() {
     let solve = |vent: f64| {
         let m = Meridian::spherical_cap(1.0, PI / 2.0, vent, 64, Spacing::EDGE).unwrap();
-        sheet(&m, -1.0)
+        // About the sphere's centre (the origin).
+        sheet(&m, 0.0)
     };
     let full = solve(0.0);
     let d: Vec<(f64, f64)> = [0.01, 0.02, 0.04]
@@ -267,10 +271,12 @@ fn thin_oblate_spheroid_tends_to_disk() {
 #[test]
 fn sheet_reference_shift_matches_transfer() {
     let m = Meridian::spherical_cap(1.0, 1.2, 0.1, 40, Spacing::EDGE).unwrap();
-    let r0 = sheet(&m, 0.0);
+    // From the apex to 0.8 below it.
+    let apex = CapGeometry::new(1.0, 1.2, 0.1).unwrap().depth();
+    let r0 = sheet(&m, apex);
     assert!(r0.l26.abs() > 1e-2);
     let d = -0.8;
-    let r1 = sheet(&m, d);
+    let r1 = sheet(&m, apex + d);
     let t = r0.matrix.transfer(DVec3::new(d, 0.0, 0.0));
     assert!(
         r1.matrix.max_abs_diff(&t) < 1e-10,
@@ -288,8 +294,13 @@ fn extrapolated_solves() {
     use paramass_bem::axisym::solve_extrapolated;
     let o = AxisymOptions::default();
     let hemi = |n| Meridian::spherical_cap(1.0, PI / 2.0, 0.0, n, Spacing::EDGE);
-    let a = solve_extrapolated(hemi, 32, 3.0, &o).unwrap();
-    let b = solve_extrapolated(hemi, 64, 3.0, &o).unwrap();
+    // The hemisphere about its apex (x = 1; about the centre lambda55 vanishes).
+    let apex = AxisymOptions {
+        reference_x: 1.0,
+        ..o
+    };
+    let a = solve_extrapolated(hemi, 32, 3.0, &apex).unwrap();
+    let b = solve_extrapolated(hemi, 64, 3.0, &apex).unwrap();
     for (x, y) in [
         (a.estimate.l11, b.estimate.l11),
         (a.estimate.l22, b.estimate.l22),
@@ -393,9 +404,11 @@ fn interpolated_midpoints_give_third_order() {
 fn very_shallow_cap_is_a_disk() {
     for depth in [1e-4, 1e-6] {
         let m = Meridian::spherical_cap_from_depth(1.0, depth, 32, Spacing::EDGE).unwrap();
-        let rim = m.points()[32];
-        assert!((rim.0 + depth).abs() < 1e-12 * depth.max(1e-3) && (rim.1 - 1.0).abs() < 1e-12);
-        let r = sheet(&m, 0.0);
+        let (apex, rim) = (m.points()[0], m.points()[32]);
+        assert!((apex.0 - depth).abs() < 1e-12 * depth.max(1e-3) && apex.1 == 0.0);
+        assert!(rim.0 == 0.0 && (rim.1 - 1.0).abs() < 1e-12);
+        // About the apex.
+        let r = sheet(&m, depth);
         assert!(
             (r.l11 / DISK_L11 - 1.0).abs() < 5e-5,
             "{}",

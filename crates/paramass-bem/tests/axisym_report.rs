@@ -40,15 +40,20 @@ fn report() {
         );
     }
     let hemi = |n| Meridian::spherical_cap(1.0, PI / 2.0, 0.0, n, Spacing::EDGE);
+    // About the apex, x = 1 (the rim lies in x = 0).
+    let apex = AxisymOptions {
+        reference_x: 1.0,
+        ..o
+    };
     for n in [16, 32, 64, 128, 256, 512] {
-        let r = solve_sheet(&hemi(n).unwrap(), &o).unwrap();
+        let r = solve_sheet(&hemi(n).unwrap(), &apex).unwrap();
         println!(
             "| hemisphere (apex ref) | {n} | {:.10} | {:.10} | {:.10} | l26 {:.10}",
             r.l11, r.l22, r.l55, r.l26
         );
     }
     for n in [32, 64, 128, 256] {
-        let x = solve_extrapolated(hemi, n, 3.0, &o).unwrap().estimate;
+        let x = solve_extrapolated(hemi, n, 3.0, &apex).unwrap().estimate;
         println!(
             "| hemisphere Richardson {n}/{} | {:.10} | {:.10} | {:.10} | l26 {:.10}",
             2 * n,

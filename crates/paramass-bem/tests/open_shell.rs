@@ -124,7 +124,10 @@ fn shallow_cap_tends_to_the_disk() {
 /// Solving about another point equals transferring the matrix (same mesh, exact algebra).
 #[test]
 fn reference_point_transfer_equals_resolving() {
-    let m = generate::spherical_cap(1.0, 1.2, 0.2, 8, 24, false).unwrap();
+    // Vent at polar angle 0.2; sphere's centre at the origin.
+    let m = generate::spherical_cap(1.0, 1.2, 0.2f64.sin(), 8, 24, false)
+        .unwrap()
+        .translated(DVec3::new(1.2f64.cos(), 0.0, 0.0));
     let o = solve_open(&m, 1.0, DVec3::ZERO, EdgeTreatment::default(), None)
         .unwrap()
         .added_mass;

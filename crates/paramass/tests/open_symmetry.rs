@@ -85,9 +85,17 @@ fn hemisphere_canopy(vent_ratio: f64) -> InflatedCanopy {
     }
 }
 
+/// The vented cap of these tests (sphere radius 1, half-angle 1.2, vent at polar angle 0.2),
+/// moved to have its sphere's centre at the origin.
+fn vented_cap() -> Mesh {
+    generate::spherical_cap(1.0, 1.2, 0.2f64.sin(), 8, 24, false)
+        .unwrap()
+        .translated(DVec3::new(1.2f64.cos(), 0.0, 0.0))
+}
+
 #[test]
 fn circulant_equals_dense_on_a_vented_cap_for_several_orders() {
-    let mesh = generate::spherical_cap(1.0, 1.2, 0.2, 8, 24, false).unwrap();
+    let mesh = vented_cap();
     // An off-axis reference point: the moment normals still live in harmonics 0 and +-1.
     let p = DVec3::new(0.4, -0.1, 0.3);
     let d = dense(&mesh, p);
@@ -104,7 +112,10 @@ fn circulant_equals_dense_on_a_vented_cap_for_several_orders() {
 /// The axis need not be x: the same cap turned to an oblique axis through an offset point.
 #[test]
 fn circulant_equals_dense_about_an_oblique_axis() {
-    let base = generate::spherical_cap(1.0, 1.0, 0.0, 6, 18, false).unwrap();
+    // Sphere centre at the origin (the rim plane is x = cos 1).
+    let base = generate::spherical_cap(1.0, 1.0, 0.0, 6, 18, false)
+        .unwrap()
+        .translated(DVec3::new(1.0f64.cos(), 0.0, 0.0));
     let u = DVec3::new(0.3, -0.5, 0.8).normalize();
     // An orthonormal frame (u, e1, e2) taking x to u.
     let e1 = u.cross(DVec3::Z).normalize();
@@ -168,7 +179,7 @@ fn circulant_equals_dense_on_gored_canopies() {
 
 #[test]
 fn rejects_meshes_without_the_symmetry() {
-    let mesh = generate::spherical_cap(1.0, 1.2, 0.2, 8, 24, false).unwrap();
+    let mesh = vented_cap();
     let solve = |m: &Mesh, s: CyclicSymmetry| {
         solve_open_symmetric(m, 1.0, DVec3::ZERO, EdgeTreatment::default(), &s, None)
             .unwrap_err()
@@ -239,14 +250,14 @@ fn richardson(h: [f64; 3], f: [f64; 3], p: f64) -> f64 {
 }
 
 fn axisym_hemisphere() -> AddedMass {
-    // Apex at x = 0 here (x = +1 in the 3D mesh): the reference point is the apex in both.
-    // (About the sphere centre the rotary entries vanish: r x n = 0 on a sphere.)
+    // Apex at x = +1 here and in the 3D mesh (rim in x = 0): the reference point is the apex in
+    // both. (About the sphere centre the rotary entries vanish: r x n = 0 on a sphere.)
     let m = Meridian::spherical_cap(1.0, 0.5 * PI, 0.0, 64, Spacing::EDGE).unwrap();
     axisym::solve(
         &m,
         &AxisymOptions {
             density: 1.0,
-            reference_x: 0.0,
+            reference_x: 1.0,
         },
     )
     .unwrap()

@@ -4,6 +4,144 @@ use std::f64::consts::PI;
 
 use super::AxisymError;
 
+/// One description of a spherical cap (a thin shell cut from a sphere), shared by the meridian
+/// generator [`Meridian::spherical_cap`] and the 3D panel generator
+/// [`crate::open_shell::generate::spherical_cap`] (same arguments, units and placement).
+///
+/// Parameters: `sphere_radius` `R` (m); `half_angle` `b1` (rad), the polar angle of the rim
+/// seen from the sphere's centre, measured from the apex (`pi/2` a hemisphere; values up to, but
+/// excluding, `pi` give shells closing up toward a full sphere); `vent_radius` `c` (m, 0 for
+/// none), the radius of a hole at the apex, whose polar angle is `b0 = asin(c / R)`.
+///
+/// Placement, the convention of every generated shell (README, "Placement of generated
+/// shapes"): symmetry axis x, the rim in the plane x = 0 and the shell bulging toward `+x`. The
+/// point at polar angle `b` is `(x, r) = (R (cos b - cos b1), R sin b)`, the axial coordinate
+/// evaluated as `2 R sin((b1 - b)/2) sin((b1 + b)/2)` (product formula for a difference of
+/// cosines; no cancellation for shallow caps, the rim exactly at x = 0); the apex is at
+/// `x = depth = 2 R sin^2(b1/2) = R (1 - cos b1)`, the sphere's centre at `x = -R cos b1` (the
+/// origin for a hemisphere).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CapGeometry {
+    /// Sphere radius `R`, m.
+    pub sphere_radius: f64,
+    /// Polar angle of the rim from the apex, rad, in `(0, pi)`.
+    pub half_angle: f64,
+    /// Radius of the hole at the apex, m (0: none).
+    pub vent_radius: f64,
+}
+
+impl CapGeometry {
+    /// A validated cap.
+    ///
+    /// # Errors
+    /// [`AxisymError::InvalidParameter`] for a non-positive radius, a half angle outside
+    /// `(0, pi)` or a negative vent radius; [`AxisymError::VentTooLarge`] when the vent is not
+    /// smaller than the cap's widest radius (the rim radius up to a hemisphere, `R` beyond).
+    pub fn new(
+        sphere_radius: f64,
+        half_angle: f64,
+        vent_radius: f64,
+    ) -> Result<CapGeometry, AxisymError> {
+        if !(sphere_radius > 0.0 && sphere_radius.is_finite()) {
+            return Err(invalid(
+                "sphere_radius",
+                sphere_radius,
+                "must be positive and finite",
+            ));
+        }
+        if !(half_angle > 0.0 && half_angle < PI) {
+            return Err(invalid(
+                "half_angle",
+                half_angle,
+                "must be in (0, pi) radians",
+            ));
+        }
+        if !(vent_radius >= 0.0 && vent_radius.is_finite()) {
+            return Err(invalid(
+                "vent_radius",
+                vent_radius,
+                "must be >= 0 and finite",
+            ));
+        }
+        let limit = if half_angle <= 0.5 * PI {
+            sphere_radius * half_angle.sin()
+        } else {
+            sphere_radius
+        };
+        if vent_radius >= limit {
+            return Err(AxisymError::VentTooLarge { vent_radius, limit });
+        }
+        Ok(CapGeometry {
+            sphere_radius,
+            half_angle,
+            vent_radius,
+        })
+    }
+
+    /// The unvented cap of rim radius `a = rim_radius` and depth `h = depth` (apex to rim plane,
+    /// `0 < h`; `h <= a` up to a hemisphere, larger for deeper shells): `R = (a^2 + h^2) / (2h)`
+    /// and `tan(b1/2) = (1 - cos b1) / sin b1 = h / a` (stable for very shallow caps).
+    ///
+    /// # Errors
+    /// [`AxisymError::InvalidParameter`] for a non-positive or non-finite radius or depth.
+    pub fn from_depth(rim_radius: f64, depth: f64) -> Result<CapGeometry, AxisymError> {
+        if !(rim_radius > 0.0 && rim_radius.is_finite()) {
+            return Err(invalid(
+                "rim_radius",
+                rim_radius,
+                "must be positive and finite",
+            ));
+        }
+        if !(depth > 0.0 && depth.is_finite()) {
+            return Err(invalid("depth", depth, "must be positive and finite"));
+        }
+        let big_r = (rim_radius * rim_radius + depth * depth) / (2.0 * depth);
+        CapGeometry::new(big_r, 2.0 * (depth / rim_radius).atan(), 0.0)
+    }
+
+    /// Whether the cap has a vent.
+    pub fn vented(&self) -> bool {
+        self.vent_radius > 0.0
+    }
+
+    /// Polar angle of the vent rim, `asin(c / R)` (0 without a vent).
+    pub fn vent_angle(&self) -> f64 {
+        (self.vent_radius / self.sphere_radius).asin()
+    }
+
+    /// Polar angle `b0 + (b1 - b0) u` at the fraction `u` in `[0, 1]` of the shell from the vent
+    /// (or apex) to the rim.
+    pub fn polar_angle(&self, u: f64) -> f64 {
+        let b0 = self.vent_angle();
+        b0 + (self.half_angle - b0) * u
+    }
+
+    /// Meridian point `(x, r)` at polar angle `b`, placed as in the type's documentation:
+    /// `x = 2 R sin((b1 - b)/2) sin((b1 + b)/2)`, `r = R sin b`.
+    pub fn point(&self, b: f64) -> (f64, f64) {
+        let (big_r, b1) = (self.sphere_radius, self.half_angle);
+        (
+            2.0 * big_r * (0.5 * (b1 - b)).sin() * (0.5 * (b1 + b)).sin(),
+            big_r * b.sin(),
+        )
+    }
+
+    /// Depth (apex to rim plane) `2 R sin^2(b1/2)`: the apex's `x`.
+    pub fn depth(&self) -> f64 {
+        2.0 * self.sphere_radius * (0.5 * self.half_angle).sin().powi(2)
+    }
+
+    /// Rim radius `R sin b1`.
+    pub fn rim_radius(&self) -> f64 {
+        self.sphere_radius * self.half_angle.sin()
+    }
+
+    /// Axial position of the sphere's centre, `-R cos b1`.
+    pub fn centre_x(&self) -> f64 {
+        -self.sphere_radius * self.half_angle.cos()
+    }
+}
+
 /// Whether a meridian describes a closed body or an open (zero-thickness) shell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MeridianKind {
@@ -561,21 +699,17 @@ impl Meridian {
         Meridian::new(&pts)
     }
 
-    /// Spherical cap (thin shell) cut from a sphere of radius `sphere_radius`.
-    ///
-    /// `half_angle` is the polar angle of the skirt seen from the sphere's centre, measured from
-    /// the apex: `pi/2` is a hemisphere, values up to (but excluding) `pi` give shells that close
-    /// up toward a full sphere. `vent_radius` (0 for none) is the radius of a hole at the apex.
-    /// The apex lies at the origin and the shell bulges toward `+x`:
-    /// `(x, r) = (-R (1 - cos b), R sin b)` (evaluated as `-2R sin^2(b/2)` to keep shallow caps
-    /// accurate) for `b` from the vent angle `asin(vent/R)` (or 0) to
-    /// `half_angle`; the sphere's centre is at `x = -R`. With [`Spacing::Cosine`] nodes cluster
-    /// toward the skirt (and toward the vent rim if there is one); the spacing acts on the polar
-    /// angle.
+    /// Spherical cap (thin shell) cut from a sphere of radius `sphere_radius`: the meridian of
+    /// [`CapGeometry::new`]`(sphere_radius, half_angle, vent_radius)` (parameters, placement and
+    /// errors there; rim in the plane x = 0, apex at `x = depth`, bulging toward `+x`), nodes at
+    /// the polar angles `b` from the vent angle `asin(vent/R)` (or 0) to `half_angle`. With
+    /// [`Spacing::Cosine`] nodes cluster toward the skirt (and toward the vent rim if there is
+    /// one); the spacing acts on the polar angle. Midpoints lie on the sphere at the mean polar
+    /// angle of each element.
     ///
     /// # Errors
-    /// [`AxisymError::InvalidParameter`] for a non-positive radius or a half angle outside
-    /// `(0, pi)`, [`AxisymError::VentTooLarge`] when the vent does not fit inside the canopy.
+    /// Those of [`CapGeometry::new`], and [`AxisymError::InvalidParameter`] for a bad element
+    /// count or spacing.
     pub fn spherical_cap(
         sphere_radius: f64,
         half_angle: f64,
@@ -583,90 +717,34 @@ impl Meridian {
         elements: usize,
         spacing: Spacing,
     ) -> Result<Meridian, AxisymError> {
-        if !(sphere_radius > 0.0 && sphere_radius.is_finite()) {
-            return Err(invalid(
-                "sphere_radius",
-                sphere_radius,
-                "must be positive and finite",
-            ));
-        }
-        if !(half_angle > 0.0 && half_angle < PI) {
-            return Err(invalid(
-                "half_angle",
-                half_angle,
-                "must be in (0, pi) radians",
-            ));
-        }
-        if !(vent_radius >= 0.0 && vent_radius.is_finite()) {
-            return Err(invalid(
-                "vent_radius",
-                vent_radius,
-                "must be >= 0 and finite",
-            ));
-        }
+        let cap = CapGeometry::new(sphere_radius, half_angle, vent_radius)?;
         check_count(elements, 1)?;
         spacing.validate()?;
-        let limit = if half_angle <= 0.5 * PI {
-            sphere_radius * half_angle.sin()
-        } else {
-            sphere_radius
-        };
-        if vent_radius >= limit {
-            return Err(AxisymError::VentTooLarge { vent_radius, limit });
-        }
-        let b0 = (vent_radius / sphere_radius).asin();
-        let vented = vent_radius > 0.0;
+        let vented = cap.vented();
+        let angle = |k: usize| cap.polar_angle(spacing.map(k as f64 / elements as f64, vented));
         let pts: Vec<(f64, f64)> = (0..=elements)
             .map(|k| {
-                let u = k as f64 / elements as f64;
-                let f = spacing.map(u, vented);
-                let b = b0 + (half_angle - b0) * f;
-                let r = if k == 0 && !vented {
-                    0.0
-                } else {
-                    sphere_radius * b.sin()
-                };
-                (-2.0 * sphere_radius * (0.5 * b).sin().powi(2), r)
+                let (x, r) = cap.point(angle(k));
+                (x, if k == 0 && !vented { 0.0 } else { r })
             })
             .collect();
-        // Midpoints on the sphere at the mean polar angle of each element.
-        let angle =
-            |k: usize| b0 + (half_angle - b0) * spacing.map(k as f64 / elements as f64, vented);
         let mids: Vec<(f64, f64)> = (0..elements)
-            .map(|k| {
-                let b = 0.5 * (angle(k) + angle(k + 1));
-                (
-                    -2.0 * sphere_radius * (0.5 * b).sin().powi(2),
-                    sphere_radius * b.sin(),
-                )
-            })
+            .map(|k| cap.point(0.5 * (angle(k) + angle(k + 1))))
             .collect();
         Meridian::with_midpoints(&pts, &mids)
     }
 
-    /// Spherical cap given by its rim radius `rim_radius` and its depth `depth` (apex to rim plane,
-    /// `0 < depth`, `depth <= rim_radius` for caps up to a hemisphere, larger for deeper shells),
-    /// no vent. Sphere radius `R = (a^2 + h^2) / (2h)`, half angle from `sin b = a / R`.
+    /// Spherical cap given by its rim radius `rim_radius` and its depth `depth` (apex to rim
+    /// plane), no vent: the meridian of [`CapGeometry::from_depth`], placed as
+    /// [`Meridian::spherical_cap`].
     pub fn spherical_cap_from_depth(
         rim_radius: f64,
         depth: f64,
         elements: usize,
         spacing: Spacing,
     ) -> Result<Meridian, AxisymError> {
-        if !(rim_radius > 0.0 && rim_radius.is_finite()) {
-            return Err(invalid(
-                "rim_radius",
-                rim_radius,
-                "must be positive and finite",
-            ));
-        }
-        if !(depth > 0.0 && depth.is_finite()) {
-            return Err(invalid("depth", depth, "must be positive and finite"));
-        }
-        let big_r = (rim_radius * rim_radius + depth * depth) / (2.0 * depth);
-        // tan(b/2) = (1 - cos b) / sin b = h / a: stable for very shallow caps.
-        let b = 2.0 * (depth / rim_radius).atan();
-        Self::spherical_cap(big_r, b, 0.0, elements, spacing)
+        let cap = CapGeometry::from_depth(rim_radius, depth)?;
+        Self::spherical_cap(cap.sphere_radius, cap.half_angle, 0.0, elements, spacing)
     }
 
     /// Reads a meridian from CSV text: two numeric columns `x,r` (or `z,r`), optional header line

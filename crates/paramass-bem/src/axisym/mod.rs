@@ -40,9 +40,9 @@
 //! ```
 //! use paramass_bem::axisym::{solve, AxisymOptions, Meridian, Spacing};
 //! use std::f64::consts::PI;
-//! // Hemispherical shell of radius 2 m in air, about its apex (the origin).
+//! // Hemispherical shell of radius 2 m in air (rim in x = 0), about its apex at x = 2.
 //! let shell = Meridian::spherical_cap(2.0, PI / 2.0, 0.0, 32, Spacing::EDGE).unwrap();
-//! let opts = AxisymOptions { density: 1.225, reference_x: 0.0 };
+//! let opts = AxisymOptions { density: 1.225, reference_x: 2.0 };
 //! let r = solve(&shell, &opts).unwrap();
 //! let a3 = 1.225 * 8.0;
 //! assert!((r.l11 / a3 - (PI + 4.0 / 3.0)).abs() < 1e-3);
@@ -57,7 +57,7 @@ mod sequence;
 mod sheet;
 
 pub use closed::solve_closed;
-pub use meridian::{Coordinate, Meridian, MeridianKind, Spacing};
+pub use meridian::{CapGeometry, Coordinate, Meridian, MeridianKind, Spacing};
 pub use sequence::{inflation_sequence, SequenceSample};
 pub use sheet::solve_sheet;
 

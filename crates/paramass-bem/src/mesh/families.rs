@@ -8,7 +8,7 @@
 //! - [`Sheet::Cap`] of sphere radius `R` and half-angle `alpha`: the point at `|p| = s`, angle
 //!   `theta` goes to polar angle `t = alpha s`, i.e. `(R (cos t - cos alpha), R sin t cos theta,
 //!   R sin t sin theta)` (the repository's placement convention: rim in `x = 0`, bulging to
-//!   `+x`).
+//!   `+x`; the point of [`crate::axisym::CapGeometry::point`]).
 //!
 //! Families ([`Family`]): structured polar quadrilaterals and triangles with uniform,
 //! rim-clustered (geometric), cosine and graded (quadratic) radial spacing; unstructured
@@ -378,11 +378,14 @@ pub fn map(sheet: Sheet, p: DVec2) -> DVec3 {
             } else {
                 (1.0, 0.0)
             };
-            DVec3::new(
-                r * (t.cos() - alpha.cos()),
-                r * t.sin() * c,
-                r * t.sin() * sn,
-            )
+            // The cap of the meridian and 3D generators (same placement).
+            let (x, rad) = crate::axisym::CapGeometry {
+                sphere_radius: r,
+                half_angle: alpha,
+                vent_radius: 0.0,
+            }
+            .point(t);
+            DVec3::new(x, rad * c, rad * sn)
         }
     }
 }
@@ -462,7 +465,7 @@ pub fn elliptic_e(m: f64) -> f64 {
 /// mesh axes (normal x). Disk: `8/3 a^3`, `16/45 a^5` (Lamb); elliptic disk: broadside
 /// `(4/3) pi a b^2 / E(e)` (`a >= b`, `e^2 = 1 - b^2/a^2`), rotations from Lamb's ellipsoid
 /// formula at thickness `1e-7 b` (the limit); cap: the axisymmetric Galerkin sheet on 64 graded
-/// elements (`axisym::solve`, within a few 1e-6 of the closed forms; AXISYM.md), moved to the rim
+/// elements (`axisym::solve`, within a few 1e-6 of the closed forms; AXISYM.md), about the rim
 /// centre.
 pub fn exact_diagonal(sheet: Sheet) -> [f64; 6] {
     match sheet {
@@ -490,12 +493,12 @@ pub fn exact_diagonal(sheet: Sheet) -> [f64; 6] {
                 crate::axisym::Spacing::EDGE,
             )
             .expect("valid cap");
-            let depth = r * (1.0 - alpha.cos());
+            // The generated cap's rim centre is the origin.
             let s = crate::axisym::solve(
                 &m,
                 &crate::axisym::AxisymOptions {
                     density: 1.0,
-                    reference_x: -depth,
+                    reference_x: 0.0,
                 },
             )
             .expect("axisymmetric cap");

@@ -94,6 +94,10 @@ pub enum MeshError {
         /// area / diameter^2.
         relative: f64,
     },
+    /// A generator's shape parameters are inconsistent (e.g. a spherical cap's vent as wide as
+    /// its rim; the checks of [`crate::axisym::CapGeometry::new`]).
+    #[error("{0}")]
+    Shape(crate::axisym::AxisymError),
     /// A generator parameter is not finite and positive.
     #[error("invalid mesh parameter {name}: {value} (must be finite and positive)")]
     InvalidParameter {

@@ -180,6 +180,16 @@ fn cap_geometry(radius: f64, s: &ShellArgs) -> anyhow::Result<(f64, f64, f64)> {
     Ok((a, half, vent))
 }
 
+/// The apex's x of a generated cap (its depth), from the generators' one description.
+fn cap_depth(a: f64, half: f64) -> f64 {
+    paramass_bem::axisym::CapGeometry {
+        sphere_radius: a,
+        half_angle: half,
+        vent_radius: 0.0,
+    }
+    .depth()
+}
+
 /// The axisymmetric body of a generated shell (`elements` graded elements), placed by the
 /// convention of the module documentation.
 pub fn shell_meridian(
@@ -198,15 +208,15 @@ pub fn shell_meridian(
         ),
         ShellShape::Cap => {
             let (a, half, vent) = cap_geometry(radius, s)?;
+            // The generator places the rim in the plane x = 0 (the convention above).
             let m = Meridian::spherical_cap(a, half, vent, elements, Spacing::EDGE)
                 .map_err(|e| bad_input(format!("--shape cap: {e}")))?;
-            // Rim plane at x = 0: the generator puts the apex at the origin.
-            let depth = a * (1.0 - half.cos());
             (
-                m.translated(depth),
+                m,
                 format!(
-                    "generated spherical cap, radius {a} m, half-angle {} deg, vent radius {vent} m, axis x, rim at x = 0, apex at x = {depth}",
-                    half.to_degrees()
+                    "generated spherical cap, radius {a} m, half-angle {} deg, vent radius {vent} m, axis x, rim at x = 0, apex at x = {}",
+                    half.to_degrees(),
+                    cap_depth(a, half)
                 ),
             )
         }
@@ -268,17 +278,15 @@ pub fn shell_mesh(
         ),
         ShellShape::Cap => {
             let (a, half, vent) = cap_geometry(radius, s)?;
-            let m =
-                open_shell::generate::spherical_cap(a, half, (vent / a).asin(), n_r, n_az, false)
-                    .map_err(bad_input)?;
-            // Rim plane at x = 0: the generator puts the sphere's centre at the origin.
-            let shift = -a * half.cos();
+            // The same arguments and placement as the meridian above.
+            let m = open_shell::generate::spherical_cap(a, half, vent, n_r, n_az, false)
+                .map_err(bad_input)?;
             (
-                m.translated(glam::DVec3::new(shift, 0.0, 0.0)),
+                m,
                 format!(
                     "generated spherical cap (3D), radius {a} m, half-angle {} deg, vent radius {vent} m, axis x, rim at x = 0, apex at x = {}",
                     half.to_degrees(),
-                    a + shift
+                    cap_depth(a, half)
                 ),
             )
         }
