@@ -24,8 +24,10 @@ fn main() {
             if solver == SolverChoice::Lu && m.len() > 8000 {
                 continue;
             }
+            // BENCHMARKS.md's tables are of the plain method (no corrections).
             let o = Options {
                 solver,
+                corrections: false,
                 ..Default::default()
             };
             let t = Instant::now();

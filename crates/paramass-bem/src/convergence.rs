@@ -128,6 +128,10 @@ pub fn richardson_scalar(f_coarse: f64, f_fine: f64, h_coarse: f64, h_fine: f64,
 
 /// Solves `generate(r)` (a mesh generator, e.g. `|f| icosphere(1.0, f)`) for each resolution in `resolutions` (coarse to fine) and extrapolates.
 /// `order` overrides the nominal order used by the extrapolation.
+/// The levels are solved without the direct method's corrections ([`Options::corrections`]
+/// set to `false`): the plain constant-panel results converge at a clean second order, which
+/// is what Richardson extrapolation needs (the corrected ones converge at second order too,
+/// but with competing higher-order terms on coarse meshes).
 pub fn study<F>(
     generate: F,
     resolutions: &[usize],
@@ -137,10 +141,14 @@ pub fn study<F>(
 where
     F: Fn(usize) -> Result<Mesh, MeshError>,
 {
+    let plain = Options {
+        corrections: false,
+        ..*opts
+    };
     let mut levels = Vec::with_capacity(resolutions.len());
     for &r in resolutions {
         let mesh = generate(r)?;
-        let solution = solve_closed(&mesh, opts)?;
+        let solution = solve_closed(&mesh, &plain)?;
         levels.push(Level {
             resolution: r,
             panels: mesh.len(),

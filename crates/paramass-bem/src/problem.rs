@@ -493,6 +493,57 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                 ..Default::default()
             };
             let s = formulation::solve_closed(&local, &o)?;
+            let about = |m: [[f64; 6]; 6]| AddedMass::from_matrix(m).transfer(r).m;
+            let size = (mesh.area() / (4.0 * std::f64::consts::PI)).sqrt();
+            let mut closed_warnings = Vec::new();
+            let error_estimate = match (&s.corrections, method) {
+                (Some(c), _) => {
+                    let turn = c.max_turn.0.to_degrees();
+                    if turn > formulation::SURVEYED_MAX_TURN_DEG {
+                        closed_warnings.push(format!(
+                            "coarse faceting: the surface turns through {turn:.0} deg along one edge of panel {} (at {:.4?} m); the error estimate was measured on meshes up to {:.0} deg and may be low here: refine where the surface curves most",
+                            c.max_turn.1 + 1,
+                            (local.panels[c.max_turn.1].centroid + centre).to_array(),
+                            formulation::SURVEYED_MAX_TURN_DEG
+                        ));
+                    }
+                    Some(formulation::error_estimate(
+                        &s.added_mass.transfer(r).m,
+                        &about(c.discretisation),
+                        &about(c.faceting),
+                        size,
+                    ))
+                }
+                (None, Method::ClosedSource) => {
+                    // The paper's source method (first order) against the corrected direct
+                    // method on the same mesh: their difference plus the direct estimate.
+                    let d = formulation::solve_closed(
+                        &local,
+                        &Options {
+                            formulation: Formulation::Direct,
+                            ..o
+                        },
+                    )?;
+                    d.corrections.map(|c| {
+                        let dm = d.added_mass.transfer(r).m;
+                        let sm = s.added_mass.transfer(r).m;
+                        let de = formulation::error_estimate(
+                            &dm,
+                            &about(c.discretisation),
+                            &about(c.faceting),
+                            size,
+                        );
+                        std::array::from_fn(|i| {
+                            if de[i] == 0.0 || sm[i][i] == 0.0 {
+                                0.0
+                            } else {
+                                ((sm[i][i] - dm[i][i]) / sm[i][i]).abs() + de[i]
+                            }
+                        })
+                    })
+                }
+                (None, _) => None,
+            };
             Solution {
                 added_mass: s.added_mass,
                 reference_point: opts.reference_point,
@@ -512,8 +563,8 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                 memory_bytes: s.memory_bytes,
                 assembly_time_s: s.assembly_time_s,
                 solve_time_s: s.solve_time_s,
-                error_estimate: None,
-                warnings: Vec::new(),
+                error_estimate,
+                warnings: closed_warnings,
                 fields: Some(Fields {
                     normal_velocity: s.normal_velocity,
                     unknown: s.potential,

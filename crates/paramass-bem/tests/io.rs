@@ -5,8 +5,15 @@ use paramass_bem::mesh::generate::{icosphere, sphere_latlong};
 use paramass_bem::mesh::io::*;
 use paramass_bem::{solve_closed, BemError, Mesh, MeshError, Options};
 
+/// The plain constant-panel matrix: the same panels read from another file give it to
+/// round-off. (The corrected matrix also depends on where each panel's vertex list starts,
+/// through the subdivision of the corrections' quadrature: about 1e-5 relative.)
 fn solve(m: &Mesh) -> paramass_bem::AddedMass {
-    solve_closed(m, &Options::default()).unwrap().added_mass
+    let o = Options {
+        corrections: false,
+        ..Options::default()
+    };
+    solve_closed(m, &o).unwrap().added_mass
 }
 
 fn rel_diff(a: &paramass_bem::AddedMass, b: &paramass_bem::AddedMass) -> f64 {

@@ -25,6 +25,9 @@
 //! The exact matrix is symmetric; [`crate::AddedMass::check`] reports the asymmetry of the
 //! numerical one as an error indicator.
 
+pub mod defect;
+pub mod facet;
+
 use crate::kernel::{self, FarField, FarTable, KPanel};
 use crate::mesh::{Mesh, MeshError};
 use crate::solve::{self, GmresOptions, SolveError, SolverChoice, SolverUsed};
@@ -77,6 +80,9 @@ pub struct Options<'a> {
     pub memory_limit: Option<u64>,
     /// Optional progress callback for the assembly.
     pub progress: Option<Progress<'a>>,
+    /// Apply the defect correction ([`defect`]) and the faceting correction ([`facet`]) to the
+    /// direct formulation (default `true`); `false` gives the plain constant-panel result.
+    pub corrections: bool,
 }
 
 impl Default for Options<'_> {
@@ -90,6 +96,7 @@ impl Default for Options<'_> {
             gmres: GmresOptions::default(),
             memory_limit: None,
             progress: None,
+            corrections: true,
         }
     }
 }
@@ -105,6 +112,7 @@ impl std::fmt::Debug for Options<'_> {
             .field("gmres", &self.gmres)
             .field("memory_limit", &self.memory_limit)
             .field("progress", &self.progress.is_some())
+            .field("corrections", &self.corrections)
             .finish()
     }
 }
@@ -163,6 +171,77 @@ pub struct Solution {
     pub solve_time_s: f64,
     /// Estimated peak memory, bytes.
     pub memory_bytes: u64,
+    /// The corrections included in `added_mass` (direct formulation with
+    /// [`Options::corrections`]), else `None`.
+    pub corrections: Option<Corrections>,
+}
+
+/// The two corrections of the direct formulation's matrix, each the change it made.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Corrections {
+    /// The plain constant-panel matrix (centroid values, midpoint rule).
+    pub uncorrected: [[f64; 6]; 6],
+    /// Change by the defect correction and the quadratic integration of the potential
+    /// ([`defect`]): the discretisation error on the flat panels.
+    pub discretisation: [[f64; 6]; 6],
+    /// Change from the flat panels to the smooth surface through the vertices ([`facet`]).
+    pub faceting: [[f64; 6]; 6],
+    /// Volume between the panels and the smooth surface, m^3.
+    pub gap_volume: f64,
+    /// [`facet::FacetingChange::max_turn`].
+    pub max_turn: (f64, usize),
+}
+
+/// The largest edge turning angle ([`facet::FacetingChange::max_turn`], degrees) of the meshes
+/// [`error_estimate`] was measured on; beyond it the solution warns.
+pub const SURVEYED_MAX_TURN_DEG: f64 = 26.0;
+
+/// Floor of [`error_estimate`] (relative).
+pub const ESTIMATE_FLOOR: f64 = 3e-4;
+/// Share of the faceting correction taken as its remainder in [`error_estimate`].
+pub const ESTIMATE_FACET_SHARE: f64 = 0.15;
+/// Share of the discretisation (defect) correction taken as its remainder in
+/// [`error_estimate`].
+pub const ESTIMATE_DISCRETISATION_SHARE: f64 = 0.6;
+
+/// Relative error estimate of each diagonal entry of the corrected direct-method matrix `m`,
+/// from its two corrections (all three about the same point):
+/// `e_j = ESTIMATE_FLOOR + (ESTIMATE_FACET_SHARE |faceting_jj| +
+/// ESTIMATE_DISCRETISATION_SHARE |discretisation_jj|) / |m_jj|`.
+///
+/// Assumptions: what the corrections leave is a share of each (both are first-order in
+/// `h^2`; the defect correction recovers about 60 % of the flat-panel error, the rest comes from
+/// the panels' edges, which the smooth reconstruction does not see). The floor and the shares
+/// were **chosen on the calibration survey** of `tests/closed_accuracy.rs` (spheres, ellipsoids
+/// 3:2:1, prolate and oblate 2:1 and a 4:1 prolate; latitude-longitude quads, their split
+/// triangles, icosahedral and jittered icosahedral triangles; 512-3968 panels: 113 cases),
+/// where they cover 108 of 113 (mesh, nonzero diagonal entry) cases (95.6 %), the largest
+/// over-estimate where the true error is above 0.05 % being 5.2x; and checked on a second set
+/// not used to choose them (the test's `validation` meshes; README accuracy section). The
+/// misses are the axial modes of the 4:1 prolate spheroid on latitude-longitude meshes whose
+/// first band turns through more than 30 degrees at the nose (beyond
+/// [`SURVEYED_MAX_TURN_DEG`], warned). An entry that vanishes gets 0: a translational one
+/// below `1e-5` of the largest translational entry, a rotational one below `1e-5 L^2` of it,
+/// `L = sqrt(area / 4 pi)` (`length_m`) the body's size (a sphere's rotations, a spheroid's
+/// roll).
+pub fn error_estimate(
+    m: &[[f64; 6]; 6],
+    discretisation: &[[f64; 6]; 6],
+    faceting: &[[f64; 6]; 6],
+    length_m: f64,
+) -> [f64; 6] {
+    let big = (0..3).fold(0.0f64, |a, i| a.max(m[i][i].abs()));
+    std::array::from_fn(|i| {
+        let v = m[i][i].abs();
+        let scale = if i < 3 { 1.0 } else { length_m * length_m };
+        if v <= 1e-5 * big * scale || v == 0.0 || !v.is_finite() {
+            return 0.0;
+        }
+        ESTIMATE_FLOOR
+            + (ESTIMATE_FACET_SHARE * faceting[i][i].abs()
+                + ESTIMATE_DISCRETISATION_SHARE * discretisation[i][i].abs())
+                / v
+    })
 }
 
 /// Generalised normals `(n, (c - x_ref) x n)` at each centroid.
@@ -270,15 +349,45 @@ pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
     let t1 = Instant::now();
     let bmat = Mat::from_fn(n, 6, |i, j| rhs[i][j]);
     drop(rhs);
+    let correct = opts.corrections && opts.formulation == Formulation::Direct;
+    let to_rows = |x: &Mat<f64>| -> Vec<[f64; 6]> {
+        (0..n).map(|i| std::array::from_fn(|j| x[(i, j)])).collect()
+    };
+    let mut corrected = None;
     let (x, iterations) = match used {
-        SolverUsed::Lu => (solve::lu_solve(a, n, &bmat)?, 0),
+        SolverUsed::Lu => {
+            let lu = solve::DenseLu::factor(a, n);
+            let x = lu.solve(&bmat)?;
+            if correct {
+                let phi = to_rows(&x);
+                let r = defect::defect(mesh, &phi);
+                let rm = Mat::from_fn(n, 6, |i, j| -r[i][j]);
+                corrected = Some((phi, lu.solve(&rm)?));
+            }
+            (x, 0)
+        }
         SolverUsed::Gmres => {
-            let r = solve::gmres(&a, n, &bmat, &opts.gmres)?;
+            let res = solve::gmres(&a, n, &bmat, &opts.gmres)?;
+            let mut its = res.iterations;
+            if correct {
+                let phi = to_rows(&res.x);
+                let r = defect::defect(mesh, &phi);
+                let rm = Mat::from_fn(n, 6, |i, j| -r[i][j]);
+                // The correction is about 1e-3 of the potential: a relative tolerance of 1e-6
+                // on it is below the main solve's 1e-9 on the potential.
+                let g = GmresOptions {
+                    tol: opts.gmres.tol.max(1e-6),
+                    ..opts.gmres
+                };
+                let d = solve::gmres(&a, n, &rm, &g)?;
+                its += d.iterations;
+                corrected = Some((phi, d.x));
+            }
             drop(a);
-            (r.x, r.iterations)
+            (res.x, its)
         }
     };
-    let unknowns: Vec<[f64; 6]> = (0..n).map(|i| std::array::from_fn(|j| x[(i, j)])).collect();
+    let unknowns: Vec<[f64; 6]> = to_rows(&x);
     let (potential, source_strength) = match opts.formulation {
         Formulation::Direct => (unknowns, None),
         Formulation::Source => {
@@ -291,8 +400,32 @@ pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
             (phi, Some(unknowns))
         }
     };
+    let plain = added_mass_from_potential(mesh, &normals, &potential, opts.rho);
+    let (added_mass, potential, corrections) = match corrected {
+        None => (plain, potential, None),
+        Some((phi, dphi)) => {
+            let phi: Vec<[f64; 6]> = phi
+                .iter()
+                .enumerate()
+                .map(|(i, p)| std::array::from_fn(|m| p[m] + dphi[(i, m)]))
+                .collect();
+            let disc = defect::added_mass_reconstructed(mesh, &phi, opts.rho, opts.reference_point);
+            let f = facet::faceting_change(mesh, &phi, opts.rho, opts.reference_point);
+            let total: [[f64; 6]; 6] =
+                std::array::from_fn(|i| std::array::from_fn(|j| disc[i][j] + f.delta[i][j]));
+            let c = Corrections {
+                uncorrected: plain.m,
+                discretisation: std::array::from_fn(|i| {
+                    std::array::from_fn(|j| disc[i][j] - plain.m[i][j])
+                }),
+                faceting: f.delta,
+                gap_volume: f.gap_volume,
+                max_turn: f.max_turn,
+            };
+            (AddedMass::from_matrix(total), phi, Some(c))
+        }
+    };
     let solve_time_s = t1.elapsed().as_secs_f64();
-    let added_mass = added_mass_from_potential(mesh, &normals, &potential, opts.rho);
     Ok(Solution {
         added_mass,
         reference_point: opts.reference_point,
@@ -306,6 +439,7 @@ pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
         assembly_time_s,
         solve_time_s,
         memory_bytes: need,
+        corrections,
     })
 }
 

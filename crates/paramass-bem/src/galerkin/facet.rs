@@ -149,91 +149,18 @@ fn mode_point(e: &Eval, c: &[[f64; 6]; 3], a: f64) -> ModePoint {
     }
 }
 
-/// Vertex normals of the smooth surface through the mesh (module docs).
+/// Vertex normals of the smooth surface through the mesh ([`crate::mesh::normals`]).
 fn vertex_normals(nv: usize, tris: &[Tri]) -> Vec<DVec3> {
-    let mut n0 = vec![DVec3::ZERO; nv];
     let mut pos = vec![DVec3::ZERO; nv];
-    let mut nbr: Vec<Vec<usize>> = vec![Vec::new(); nv];
     for t in tris {
         for k in 0..3 {
-            let (a, b) = (t.vid[k], t.vid[(k + 1) % 3]);
-            n0[a] += t.n * t.area;
-            pos[a] = t.v[k];
-            if !nbr[a].contains(&b) {
-                nbr[a].push(b);
-            }
-            if !nbr[b].contains(&a) {
-                nbr[b].push(a);
-            }
+            pos[t.vid[k]] = t.v[k];
         }
     }
-    (0..nv)
-        .into_par_iter()
-        .map(|v| {
-            let n = n0[v].normalize_or_zero();
-            if n == DVec3::ZERO {
-                return n;
-            }
-            let mut ring: Vec<usize> = nbr[v].clone();
-            for &a in &nbr[v] {
-                for &b in &nbr[a] {
-                    if b != v && !ring.contains(&b) {
-                        ring.push(b);
-                    }
-                }
-            }
-            if ring.len() < 6 {
-                return n;
-            }
-            let e1 = n.any_orthonormal_vector();
-            let e2 = n.cross(e1);
-            // Normal equations of the 5-parameter quadric fit.
-            let mut m = [[0.0f64; 6]; 5];
-            for &q in &ring {
-                let r = pos[q] - pos[v];
-                let (x, y, z) = (r.dot(e1), r.dot(e2), r.dot(n));
-                let phi = [x * x, x * y, y * y, x, y];
-                for i in 0..5 {
-                    for j in 0..5 {
-                        m[i][j] += phi[i] * phi[j];
-                    }
-                    m[i][5] += phi[i] * z;
-                }
-            }
-            match solve5(m) {
-                Some(c) => (n - e1 * c[3] - e2 * c[4]).normalize_or_zero(),
-                None => n,
-            }
-        })
-        .collect()
-}
-
-/// Gaussian elimination with partial pivoting on a 5x6 augmented matrix.
-fn solve5(mut m: [[f64; 6]; 5]) -> Option<[f64; 5]> {
-    let scale = (0..5).fold(0.0f64, |a, i| a.max(m[i][i].abs()));
-    for c in 0..5 {
-        let p = (c..5).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
-        if m[p][c].is_nan() || m[p][c].abs() <= 1e-12 * scale {
-            return None;
-        }
-        m.swap(c, p);
-        let pivot = m[c];
-        for row in m.iter_mut().skip(c + 1) {
-            let f = row[c] / pivot[c];
-            for (x, p) in row.iter_mut().zip(pivot.iter()).skip(c) {
-                *x -= f * p;
-            }
-        }
-    }
-    let mut x = [0.0; 5];
-    for c in (0..5).rev() {
-        let mut s = m[c][5];
-        for k in c + 1..5 {
-            s -= m[c][k] * x[k];
-        }
-        x[c] = s / m[c][c];
-    }
-    x.iter().all(|v| v.is_finite()).then_some(x)
+    crate::mesh::normals::quadric_vertex_normals(
+        &pos,
+        tris.iter().map(|t| (&t.vid[..], t.n, t.area)),
+    )
 }
 
 /// The first-order change of the 6x6 matrix from the flat triangles to the curved surface
@@ -255,8 +182,7 @@ pub(super) fn faceting_change(
                 let (a, b) = (t.vid[k], t.vid[(k + 1) % 3]);
                 let (na, nb) = (normals[a], normals[b]);
                 let nm = (na + nb).normalize_or_zero();
-                let d = t.v[(k + 1) % 3] - t.v[k];
-                nm * (d.dot(nb - na) / 8.0)
+                nm * crate::mesh::normals::edge_sagitta(t.v[k], t.v[(k + 1) % 3], na, nb)
             }),
         })
         .collect();

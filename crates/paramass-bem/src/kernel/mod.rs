@@ -157,6 +157,38 @@ impl KPanel {
         }
     }
 
+    /// A panel from its 3 or 4 vertices (not part of a mesh), with the same geometry as
+    /// [`KPanel::new`] would give for a mesh panel of these points. Only for the exact
+    /// integrals: the Gauss points of the far-field rule are not prepared.
+    pub fn from_points(pts: &[DVec3]) -> KPanel {
+        let n = pts.len();
+        let (normal, q, area, centroid, diameter) = crate::mesh::polygon_geometry(pts);
+        let mut p = [DVec3::ZERO; 4];
+        p[..n].copy_from_slice(pts);
+        let mut t = [DVec3::ZERO; 4];
+        let mut m = [DVec3::ZERO; 4];
+        for k in 0..n {
+            let e = q[(k + 1) % n] - q[k];
+            let l = e.length();
+            t[k] = if l > 0.0 { e / l } else { DVec3::ZERO };
+            m[k] = t[k].cross(normal);
+        }
+        KPanel {
+            q,
+            p,
+            n,
+            normal,
+            centroid,
+            area,
+            diameter,
+            t,
+            m,
+            gp: [DVec3::ZERO; 6],
+            gw: [0.0; 6],
+            ng: 0,
+        }
+    }
+
     /// All panels of a mesh.
     pub fn all(mesh: &Mesh) -> Vec<KPanel> {
         (0..mesh.len()).map(|i| KPanel::new(mesh, i)).collect()

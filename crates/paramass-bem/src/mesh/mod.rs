@@ -15,6 +15,7 @@ pub mod diagnose;
 pub mod families;
 pub mod generate;
 pub mod io;
+pub mod normals;
 pub mod recombine;
 
 use glam::DVec3;

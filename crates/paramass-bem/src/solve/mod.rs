@@ -132,15 +132,28 @@ pub fn memory_estimate(n: usize, nrhs: usize, solver: SolverUsed, gmres: &GmresO
 /// Solves `A X = B` by LU with partial pivoting (faer), `A` row-major `n x n`, `B` `n x k`.
 /// Consumes the matrix (freed before the solve returns).
 pub fn lu_solve(a: Vec<f64>, n: usize, b: &Mat<f64>) -> Result<Mat<f64>, SolveError> {
-    let lu = MatRef::from_row_major_slice(&a, n, n).partial_piv_lu();
-    drop(a);
-    let x = lu.solve(b);
-    for j in 0..x.ncols() {
-        if x.col_as_slice(j).iter().any(|v| !v.is_finite()) {
-            return Err(SolveError::Singular);
-        }
+    DenseLu::factor(a, n).solve(b)
+}
+
+/// A dense LU factorisation with partial pivoting (faer), kept for several right-hand sides.
+pub struct DenseLu(faer::linalg::solvers::PartialPivLu<f64>);
+
+impl DenseLu {
+    /// Factorises the row-major `n x n` matrix `a` (consumed; freed before this returns).
+    pub fn factor(a: Vec<f64>, n: usize) -> DenseLu {
+        DenseLu(MatRef::from_row_major_slice(&a, n, n).partial_piv_lu())
     }
-    Ok(x)
+
+    /// Solves `A X = B`; a non-finite solution is [`SolveError::Singular`].
+    pub fn solve(&self, b: &Mat<f64>) -> Result<Mat<f64>, SolveError> {
+        let x = self.0.solve(b);
+        for j in 0..x.ncols() {
+            if x.col_as_slice(j).iter().any(|v| !v.is_finite()) {
+                return Err(SolveError::Singular);
+            }
+        }
+        Ok(x)
+    }
 }
 
 /// Outcome of [`gmres`].

@@ -1,0 +1,367 @@
+//! Closed-body accuracy of the corrected direct method (defect and faceting corrections,
+//! `formulation::defect`, `formulation::facet`) and its error estimate, against exact values
+//! (Lamb's ellipsoid coefficients, `mesh::families::ellipsoid_diagonal`) on meshes made in
+//! several ways: latitude-longitude quads (as Capytaine's `mesh_sphere`), their split
+//! triangles (an STL of them), icosahedral and jittered icosahedral triangles, cube-sphere quads.
+
+use glam::DVec3;
+use paramass_bem::convergence::observed_order_scalar;
+use paramass_bem::formulation::{error_estimate, SURVEYED_MAX_TURN_DEG};
+use paramass_bem::mesh::families::ellipsoid_diagonal;
+use paramass_bem::mesh::generate::*;
+use paramass_bem::{solve_closed, Mesh, Options};
+
+fn opts(corrections: bool) -> Options<'static> {
+    Options {
+        rho: 1.0,
+        corrections,
+        ..Default::default()
+    }
+}
+
+/// Relative errors of the diagonal (translations; rotations where nonzero) against the exact
+/// ellipsoid values.
+fn errors(m: &[[f64; 6]; 6], axes: DVec3) -> Vec<(usize, f64)> {
+    let ex = ellipsoid_diagonal(axes.to_array());
+    (0..6)
+        .filter(|&i| ex[i].abs() > 1e-6 * ex[0].abs())
+        .map(|i| (i, m[i][i] / ex[i] - 1.0))
+        .collect()
+}
+
+fn worst(m: &[[f64; 6]; 6], axes: DVec3) -> f64 {
+    errors(m, axes).iter().fold(0.0f64, |a, e| a.max(e.1.abs()))
+}
+
+/// Each quad split into two triangles along alternating diagonals (an STL of the mesh).
+fn split_quads(m: &Mesh) -> Mesh {
+    let mut faces: Vec<Vec<usize>> = Vec::new();
+    for (k, p) in m.panels.iter().enumerate() {
+        let n = p.node_slice();
+        if n.len() == 3 {
+            faces.push(n.to_vec());
+        } else if k % 2 == 0 {
+            faces.extend([vec![n[0], n[1], n[2]], vec![n[0], n[2], n[3]]]);
+        } else {
+            faces.extend([vec![n[0], n[1], n[3]], vec![n[1], n[2], n[3]]]);
+        }
+    }
+    Mesh::new(m.vertices.clone(), &faces).unwrap()
+}
+
+/// Vertices moved at random by up to `amp` mean panel sizes, then put back on the ellipsoid.
+fn jitter(m: &Mesh, amp: f64, axes: DVec3, seed: u64) -> Mesh {
+    let mut s = seed;
+    let mut rnd = || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((s >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+    };
+    let h = (m.area() / m.len() as f64).sqrt();
+    let v: Vec<DVec3> = m
+        .vertices
+        .iter()
+        .map(|x| {
+            let u = *x / axes;
+            (u + DVec3::new(rnd(), rnd(), rnd()) * (2.0 * amp * h)).normalize() * axes
+        })
+        .collect();
+    let faces: Vec<Vec<usize>> = m.panels.iter().map(|p| p.node_slice().to_vec()).collect();
+    Mesh::new(v, &faces).unwrap()
+}
+
+/// Cube-sphere: each face of a cube an `n x n` grid, projected radially onto the ellipsoid.
+fn cube_sphere(n: usize, axes: DVec3) -> Mesh {
+    let mut v: Vec<DVec3> = Vec::new();
+    let mut faces: Vec<Vec<usize>> = Vec::new();
+    for axis in 0..3 {
+        for sign in [-1.0, 1.0] {
+            let base = v.len();
+            for i in 0..=n {
+                for j in 0..=n {
+                    let (a, b) = (
+                        -1.0 + 2.0 * i as f64 / n as f64,
+                        -1.0 + 2.0 * j as f64 / n as f64,
+                    );
+                    let mut p = DVec3::ZERO;
+                    p[axis] = sign;
+                    p[(axis + 1) % 3] = a;
+                    p[(axis + 2) % 3] = b;
+                    v.push(p.normalize() * axes);
+                }
+            }
+            for i in 0..n {
+                for j in 0..n {
+                    let q = |a: usize, b: usize| base + a * (n + 1) + b;
+                    let f = vec![q(i, j), q(i + 1, j), q(i + 1, j + 1), q(i, j + 1)];
+                    faces.push(if sign > 0.0 {
+                        f
+                    } else {
+                        f.into_iter().rev().collect()
+                    });
+                }
+            }
+        }
+    }
+    // Merge the shared cube edges.
+    let mut map = vec![0usize; v.len()];
+    let mut kept: Vec<DVec3> = Vec::new();
+    for (i, p) in v.iter().enumerate() {
+        map[i] = match kept.iter().position(|q| q.distance(*p) < 1e-9) {
+            Some(k) => k,
+            None => {
+                kept.push(*p);
+                kept.len() - 1
+            }
+        };
+    }
+    let faces: Vec<Vec<usize>> = faces
+        .iter()
+        .map(|f| f.iter().map(|&i| map[i]).collect())
+        .collect();
+    let mut m = Mesh::new(kept, &faces).unwrap();
+    if m.signed_volume() < 0.0 {
+        m = Mesh::new(
+            m.vertices.clone(),
+            &m.panels
+                .iter()
+                .map(|p| p.node_slice().iter().rev().copied().collect::<Vec<_>>())
+                .collect::<Vec<_>>(),
+        )
+        .unwrap();
+    }
+    m
+}
+
+#[test]
+fn capytaine_spheres_worst_mode() {
+    // Capytaine 3.0.0 (direct method, its `mesh_sphere` with resolution (32, 64) and (44, 88),
+    // identical meshes), measured on this machine 2026-12-16: surge -0.0457 % / +0.0040 %,
+    // heave -0.1928 % / -0.0776 %: worst mode 0.193 % and 0.078 %.
+    let one = DVec3::ONE;
+    for (nt, np, capy_worst, bound) in [(32, 64, 1.93e-3, 1.1e-3), (44, 88, 7.8e-4, 5.5e-4)] {
+        let m = sphere_latlong(1.0, nt, np).unwrap();
+        let plain = solve_closed(&m, &opts(false)).unwrap();
+        let cor = solve_closed(&m, &opts(true)).unwrap();
+        let (wp, wc) = (
+            worst(&plain.added_mass.m, one),
+            worst(&cor.added_mass.m, one),
+        );
+        println!("{nt}x{np}: plain worst {wp:.5}, corrected {wc:.5}, Capytaine {capy_worst}");
+        assert!(wc < bound && wc < capy_worst, "{nt}x{np}: {wc}");
+        assert!(
+            wp > 2.0 * wc,
+            "{nt}x{np}: the corrections should help: {wp} -> {wc}"
+        );
+    }
+}
+
+#[test]
+fn corrected_direct_method_converges_at_second_order() {
+    // Latitude-longitude spheres, h halved twice: observed order of the worst-mode error.
+    let one = DVec3::ONE;
+    let e: Vec<f64> = [(12, 24), (24, 48), (48, 96)]
+        .iter()
+        .map(|&(a, b)| {
+            let m = sphere_latlong(1.0, a, b).unwrap();
+            errors(&solve_closed(&m, &opts(true)).unwrap().added_mass.m, one)[0].1
+        })
+        .collect();
+    // Self-convergence order of the three values (h = 4, 2, 1); the errors against the exact
+    // value must shrink too.
+    let p = observed_order_scalar([4.0, 2.0, 1.0], [e[0], e[1], e[2]]).unwrap();
+    println!("errors {e:?}, order {p}");
+    assert!(e[2].abs() < e[1].abs() && e[1].abs() < e[0].abs());
+    assert!((1.7..2.4).contains(&p), "order {p}");
+}
+
+#[test]
+fn faceting_change_of_an_icosphere_is_its_volume_deficit() {
+    // For a sphere, a uniform outward shift g changes the translational added mass by
+    // 3 g / a = dV / V (d/da of (2/3) pi a^3). An icosphere's gap is nearly uniform, and its
+    // volume deficit is known exactly from the mesh.
+    let m = icosphere(1.0, 10).unwrap();
+    let s = solve_closed(&m, &opts(true)).unwrap();
+    let c = s.corrections.unwrap();
+    let v = 4.0 / 3.0 * std::f64::consts::PI;
+    let deficit = (v - m.signed_volume()) / v;
+    let f = c.faceting[0][0] / ellipsoid_diagonal([1.0; 3])[0];
+    println!(
+        "deficit {deficit}, gap volume {}, F/lambda {f}",
+        c.gap_volume / v
+    );
+    assert!((c.gap_volume / v / deficit - 1.0).abs() < 0.03);
+    assert!((f / deficit - 1.0).abs() < 0.05);
+    // A box is flat between its edges: no faceting change.
+    let b = box_mesh(DVec3::new(2.0, 1.0, 1.0), 8).unwrap();
+    let cb = solve_closed(&b, &opts(true)).unwrap().corrections.unwrap();
+    assert!(cb.max_turn.0 < 1e-9 && cb.gap_volume.abs() < 1e-12);
+    let big = cb.uncorrected[0][0].abs();
+    assert!(cb.faceting.iter().flatten().all(|x| x.abs() < 1e-12 * big));
+}
+
+struct Case {
+    name: String,
+    mesh: Mesh,
+    axes: DVec3,
+}
+
+fn case(name: String, mesh: Mesh, axes: DVec3) -> Case {
+    Case { name, mesh, axes }
+}
+
+/// (covered, cases, largest ratio estimate / true where true > 5e-4, warned meshes).
+fn survey(cases: &[Case]) -> (usize, usize, f64, Vec<String>) {
+    let (mut covered, mut total, mut over) = (0, 0, 0.0f64);
+    let mut warned = Vec::new();
+    for c in cases {
+        let s = solve_closed(&c.mesh, &opts(true)).unwrap();
+        let k = s.corrections.unwrap();
+        if k.max_turn.0.to_degrees() > SURVEYED_MAX_TURN_DEG {
+            warned.push(c.name.clone());
+            continue;
+        }
+        let size = (c.mesh.area() / (4.0 * std::f64::consts::PI)).sqrt();
+        let est = error_estimate(&s.added_mass.m, &k.discretisation, &k.faceting, size);
+        for (i, e) in errors(&s.added_mass.m, c.axes) {
+            total += 1;
+            let t = e.abs();
+            if est[i] >= t {
+                covered += 1;
+            } else {
+                println!(
+                    "miss: {} mode {i}: true {t:.2e}, estimate {:.2e}",
+                    c.name, est[i]
+                );
+            }
+            if t > 5e-4 {
+                over = over.max(est[i] / t);
+                if est[i] / t > 5.0 {
+                    println!(
+                        "over 5x: {} mode {i}: true {t:.2e}, estimate {:.2e}",
+                        c.name, est[i]
+                    );
+                }
+            }
+        }
+    }
+    (covered, total, over, warned)
+}
+
+#[test]
+fn error_estimate_on_its_calibration_survey() {
+    // CALIBRATION: the estimate's floor and shares were chosen on exactly these meshes
+    // (formulation::error_estimate). This checks that they still hold here; the next test is
+    // the check on meshes not used to choose them.
+    let (one, e321, pro, obl) = (
+        DVec3::ONE,
+        DVec3::new(3.0, 2.0, 1.0),
+        DVec3::new(2.0, 1.0, 1.0),
+        DVec3::new(1.0, 1.0, 0.5),
+    );
+    let pro4 = DVec3::new(4.0, 1.0, 1.0);
+    let mut cases = Vec::new();
+    for (a, b) in [(16, 32), (24, 48), (32, 64), (44, 88)] {
+        cases.push(case(
+            format!("sphere ll {a}x{b}"),
+            sphere_latlong(1.0, a, b).unwrap(),
+            one,
+        ));
+    }
+    for f in [6, 10, 14] {
+        let m = icosphere(1.0, f).unwrap();
+        cases.push(case(
+            format!("sphere ico {f} jitter"),
+            jitter(&m, 0.15, one, f as u64),
+            one,
+        ));
+        cases.push(case(format!("sphere ico {f}"), m, one));
+    }
+    for (a, b) in [(16, 32), (24, 48), (32, 64)] {
+        let m = split_quads(&sphere_latlong(1.0, a, b).unwrap());
+        cases.push(case(format!("sphere ll {a}x{b} tri"), m, one));
+    }
+    for f in [8, 12] {
+        cases.push(case(
+            format!("ell321 ico {f}"),
+            ellipsoid(e321, f).unwrap(),
+            e321,
+        ));
+        cases.push(case(
+            format!("prolate2 ico {f}"),
+            ellipsoid(pro, f).unwrap(),
+            pro,
+        ));
+        cases.push(case(
+            format!("oblate2 ico {f}"),
+            ellipsoid(obl, f).unwrap(),
+            obl,
+        ));
+    }
+    for (a, b) in [(24, 48), (32, 64)] {
+        let ll = |ax: DVec3, polar: Axis| ellipsoid_latlong(ax, a, b, polar).unwrap();
+        cases.push(case(format!("prolate2 ll {a}x{b}"), ll(pro, Axis::X), pro));
+        cases.push(case(format!("oblate2 ll {a}x{b}"), ll(obl, Axis::Z), obl));
+        cases.push(case(format!("ell321 ll {a}x{b}"), ll(e321, Axis::X), e321));
+        cases.push(case(
+            format!("prolate4 ll {a}x{b}"),
+            ll(pro4, Axis::X),
+            pro4,
+        ));
+    }
+    let (covered, total, over, warned) = survey(&cases);
+    println!("calibration: {covered}/{total} covered, largest over-estimate {over:.2}x, warned {warned:?}");
+    assert_eq!(warned, ["prolate4 ll 24x48", "prolate4 ll 32x64"]);
+    // Measured 2026-12-16: 100 of 103 covered (97.1 %); largest over-estimate 5.4x (lambda55
+    // of the 3:2:1 latitude-longitude ellipsoid at 1152 panels, 0.065 % true).
+    assert!(covered as f64 >= 0.95 * total as f64);
+    assert!(over < 5.5, "{over}");
+}
+
+#[test]
+fn error_estimate_on_meshes_not_used_to_choose_it() {
+    let (one, pro15, obl3, e321, pro) = (
+        DVec3::ONE,
+        DVec3::new(1.5, 1.0, 1.0),
+        DVec3::new(1.0, 1.0, 1.0 / 3.0),
+        DVec3::new(3.0, 2.0, 1.0),
+        DVec3::new(2.0, 1.0, 1.0),
+    );
+    let mut cases = Vec::new();
+    for n in [10, 16, 24] {
+        cases.push(case(format!("sphere cube {n}"), cube_sphere(n, one), one));
+        cases.push(case(format!("ell321 cube {n}"), cube_sphere(n, e321), e321));
+    }
+    for (a, b) in [(20, 40), (28, 56)] {
+        cases.push(case(
+            format!("sphere ll {a}x{b}"),
+            sphere_latlong(1.0, a, b).unwrap(),
+            one,
+        ));
+        let m = ellipsoid_latlong(pro15, a, b, Axis::X).unwrap();
+        cases.push(case(format!("prolate1.5 ll {a}x{b}"), m, pro15));
+        let m = split_quads(&ellipsoid_latlong(pro, a, b, Axis::X).unwrap());
+        cases.push(case(format!("prolate2 ll {a}x{b} tri"), m, pro));
+    }
+    for f in [8, 12] {
+        let m = jitter(&icosphere(1.0, f).unwrap(), 0.25, one, 100 + f as u64);
+        cases.push(case(format!("sphere ico {f} jitter .25"), m, one));
+        cases.push(case(
+            format!("oblate3 ico {f}"),
+            ellipsoid(obl3, f).unwrap(),
+            obl3,
+        ));
+    }
+    cases.push(case(
+        "ell321 ico 10".into(),
+        ellipsoid(e321, 10).unwrap(),
+        e321,
+    ));
+    let (covered, total, over, warned) = survey(&cases);
+    println!("validation: {covered}/{total} covered, largest over-estimate {over:.2}x, warned {warned:?}");
+    // Measured 2026-12-16: 73 of 75 covered (97.3 %); largest over-estimate 6.8x (lambda66 of
+    // the 3:2:1 cube-sphere at 600 panels, 0.068 % true): the 5x bound is not met everywhere.
+    assert!(covered as f64 >= 0.95 * total as f64);
+    assert!(over < 7.0, "{over}");
+}
