@@ -223,42 +223,35 @@ pub fn defect(mesh: &Mesh, phi: &[[f64; 6]]) -> Vec<[f64; 6]> {
             ]
         })
         .collect();
-    // Far-field coefficients per panel: 1/2 H : M (six modes), M g (six), M a (three).
-    let far: Vec<FarCoef> = (0..mesh.len())
-        .into_par_iter()
-        .map(|j| FarCoef {
-            hm: std::array::from_fn(|m| 0.5 * rec[j][m].h_dot(&pd[j].m2)),
-            mg: std::array::from_fn(|m| mat_vec(&pd[j].m2, rec[j][m].g)),
-            ma: std::array::from_fn(|m| mat_vec(&pd[j].m2, a[j][m])),
-        })
+    let table = FarDefect::new(&pd, &rec, &a);
+    let n = mesh.len();
+    let near2: Vec<f64> = pd
+        .iter()
+        .map(|p| NEAR_RATIO * NEAR_RATIO * p.d * p.d)
         .collect();
-    (0..mesh.len())
+    (0..n)
         .into_par_iter()
         .map(|i| {
             let x = pd[i].c;
-            let mut r = [0.0f64; 6];
-            for (j, pj) in pd.iter().enumerate() {
-                let rv = pj.c - x;
-                let dist2 = rv.length_squared();
-                if dist2 < NEAR_RATIO * NEAR_RATIO * pj.d * pj.d {
+            let p1 = table.sweep(x, 0, i);
+            let p2 = table.sweep(x, i + 1, n);
+            let mut r: [f64; 6] = std::array::from_fn(|m| p1[m] + p2[m]);
+            // Near panels (and the panel itself): the far-field terms out, the subdivided in.
+            for j in 0..n {
+                let (dx, dy, dz) = (
+                    table.c[0][j] - x.x,
+                    table.c[1][j] - x.y,
+                    table.c[2][j] - x.z,
+                );
+                if dx * dx + dy * dy + dz * dz < near2[j] {
+                    let pj = &pd[j];
+                    if j != i {
+                        let t = table.sweep(x, j, j + 1);
+                        for m in 0..6 {
+                            r[m] -= t[m];
+                        }
+                    }
                     near_defect(i == j, x, pj, &rec[j], &a[j], &mut r);
-                } else {
-                    let inv2 = 1.0 / dist2;
-                    let inv = inv2.sqrt();
-                    let inv3 = inv * inv2 * INV_FOUR_PI;
-                    // K = (y - x) . n / (4 pi r^3); grad_y K = (n - 3 ((y-x).n)(y-x) / r^2) / (4 pi r^3);
-                    // grad_y G = (y - x) / (4 pi r^3).
-                    let rn = rv.dot(pj.n);
-                    let k0 = rn * inv3;
-                    let gk = (pj.n - rv * (3.0 * rn * inv2)) * inv3;
-                    let gg = rv * inv3;
-                    let f = &far[j];
-                    for (m, rm) in r.iter_mut().enumerate() {
-                        *rm += f.hm[m] * k0 + f.mg[m].dot(gk);
-                    }
-                    for m in 0..3 {
-                        r[3 + m] -= f.ma[m].dot(gg);
-                    }
                 }
             }
             r
@@ -266,11 +259,88 @@ pub fn defect(mesh: &Mesh, phi: &[[f64; 6]]) -> Vec<[f64; 6]> {
         .collect()
 }
 
-/// Far-field coefficients of one panel (see [`defect`]).
-struct FarCoef {
-    hm: [f64; 6],
-    mg: [DVec3; 6],
-    ma: [DVec3; 3],
+/// The far-field coefficients of all panels as structure-of-arrays: per panel `j` the
+/// centroid `c`, normal `n`, and for the modes `1/2 H : M`, `(M g) . n`, `M g` (six) and `M a`
+/// (three), so that the second-moment terms of [`defect`] at a point `x`,
+/// `K(c) 1/2 H : M + grad_y K(c) . (M g) - grad_y G(c) . (M a)`, with
+/// `K = (c - x) . n / (4 pi r^3)`, `grad_y K = (n - 3 ((c - x) . n)(c - x) / r^2) / (4 pi r^3)`,
+/// `grad_y G = (c - x) / (4 pi r^3)`, are one branch-free sweep.
+struct FarDefect {
+    c: [Vec<f64>; 3],
+    n: [Vec<f64>; 3],
+    hm: [Vec<f64>; 6],
+    mgn: [Vec<f64>; 6],
+    mg: [[Vec<f64>; 3]; 6],
+    ma: [[Vec<f64>; 3]; 3],
+}
+
+impl FarDefect {
+    fn new(pd: &[PanelData], rec: &[[Quadratic; 6]], a: &[[DVec3; 3]]) -> FarDefect {
+        let col = |f: &dyn Fn(usize) -> f64| (0..pd.len()).map(f).collect::<Vec<f64>>();
+        let mgv = |j: usize, m: usize| mat_vec(&pd[j].m2, rec[j][m].g);
+        FarDefect {
+            c: std::array::from_fn(|k| col(&|j| pd[j].c[k])),
+            n: std::array::from_fn(|k| col(&|j| pd[j].n[k])),
+            hm: std::array::from_fn(|m| col(&|j| 0.5 * rec[j][m].h_dot(&pd[j].m2))),
+            mgn: std::array::from_fn(|m| col(&|j| mgv(j, m).dot(pd[j].n))),
+            mg: std::array::from_fn(|m| std::array::from_fn(|k| col(&|j| mgv(j, m)[k]))),
+            ma: std::array::from_fn(|m| {
+                std::array::from_fn(|k| col(&|j| mat_vec(&pd[j].m2, a[j][m])[k]))
+            }),
+        }
+    }
+
+    /// The far-field terms of panels `lo..hi` at `x` (none of them at `x`). Compiled twice
+    /// (baseline and AVX2+FMA, chosen at run time), like the assembly's sweep.
+    fn sweep(&self, x: DVec3, lo: usize, hi: usize) -> [f64; 6] {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                // SAFETY: the CPU supports the features enabled on `sweep_avx2`.
+                return unsafe { self.sweep_avx2(x, lo, hi) };
+            }
+        }
+        self.sweep_body(x, lo, hi)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn sweep_avx2(&self, x: DVec3, lo: usize, hi: usize) -> [f64; 6] {
+        self.sweep_body(x, lo, hi)
+    }
+
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // structure-of-arrays indexed by j
+    fn sweep_body(&self, x: DVec3, lo: usize, hi: usize) -> [f64; 6] {
+        // Equal-length slices: no bounds checks in the loop.
+        let len = hi - lo;
+        let c: [&[f64]; 3] = std::array::from_fn(|k| &self.c[k][lo..hi]);
+        let nn: [&[f64]; 3] = std::array::from_fn(|k| &self.n[k][lo..hi]);
+        let hm: [&[f64]; 6] = std::array::from_fn(|m| &self.hm[m][lo..hi]);
+        let mgn: [&[f64]; 6] = std::array::from_fn(|m| &self.mgn[m][lo..hi]);
+        let mg: [[&[f64]; 3]; 6] =
+            std::array::from_fn(|m| std::array::from_fn(|k| &self.mg[m][k][lo..hi]));
+        let ma: [[&[f64]; 3]; 3] =
+            std::array::from_fn(|m| std::array::from_fn(|k| &self.ma[m][k][lo..hi]));
+        let mut acc = [0.0f64; 6];
+        for j in 0..len {
+            let (rx, ry, rz) = (c[0][j] - x.x, c[1][j] - x.y, c[2][j] - x.z);
+            let inv2 = 1.0 / (rx * rx + ry * ry + rz * rz);
+            let inv3 = inv2 * inv2.sqrt() * INV_FOUR_PI;
+            let rn = rx * nn[0][j] + ry * nn[1][j] + rz * nn[2][j];
+            let t = 3.0 * rn * inv2;
+            for m in 0..6 {
+                let mgr = mg[m][0][j] * rx + mg[m][1][j] * ry + mg[m][2][j] * rz;
+                acc[m] += inv3 * (hm[m][j] * rn + mgn[m][j] - t * mgr);
+            }
+            for m in 0..3 {
+                acc[3 + m] -= inv3 * (ma[m][0][j] * rx + ma[m][1][j] * ry + ma[m][2][j] * rz);
+            }
+        }
+        acc
+    }
 }
 
 /// The near-field part of the defect of panel `pj` at `x` by subdivision (module docs);
