@@ -39,7 +39,7 @@
 
 use super::facet::mode_velocity;
 use crate::kernel::{self, KPanel};
-use crate::mesh::normals::{solve5, CREASE_DEG};
+use crate::mesh::normals::{crease_vertices, solve5, CREASE_DEG};
 use crate::mesh::Mesh;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -135,13 +135,7 @@ pub fn reconstruct(mesh: &Mesh, phi: &[[f64; 6]]) -> Vec<[Quadratic; 6]> {
         }
     }
     let cos_crease = CREASE_DEG.to_radians().cos();
-    let mut crease_vertex = vec![false; mesh.vertices.len()];
-    for (&(a, b), u) in &mesh.edge_uses() {
-        if u.len() == 2 && mesh.panels[u[0].0].normal.dot(mesh.panels[u[1].0].normal) < cos_crease {
-            crease_vertex[a] = true;
-            crease_vertex[b] = true;
-        }
-    }
+    let crease_vertex = crease_vertices(mesh);
     (0..mesh.len())
         .into_par_iter()
         .map(|k| {

@@ -34,7 +34,7 @@
 //! The change is of order `h^2` (the sagittas); the error of this estimate of the faceting error
 //! is of higher order in `h`. On a flat-faced body (a box) it is zero.
 
-use crate::mesh::normals::{edge_sagitta, quadric_vertex_normals, CREASE_DEG};
+use crate::mesh::normals::{crease_vertices, edge_sagitta, quadric_vertex_normals, CREASE_DEG};
 use crate::mesh::Mesh;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -88,15 +88,8 @@ pub fn faceting_change(
             by_vertex[v].push(k);
         }
     }
-    // An edge is a crease when its two panels' normals differ by more than CREASE_DEG.
-    let mut near_crease = vec![false; mesh.vertices.len()];
+    let mut near_crease = crease_vertices(mesh);
     let uses = mesh.edge_uses();
-    for (&(a, b), u) in &uses {
-        if u.len() == 2 && mesh.panels[u[0].0].normal.dot(mesh.panels[u[1].0].normal) < cos_crease {
-            near_crease[a] = true;
-            near_crease[b] = true;
-        }
-    }
     // The vertex normals' quadric fit reaches two rings: within two rings of a crease it is
     // replaced by the side's area-weighted normal.
     for _ in 0..2 {

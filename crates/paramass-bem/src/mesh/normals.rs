@@ -23,6 +23,20 @@ use rayon::prelude::*;
 /// it off nor reconstruct across it.
 pub const CREASE_DEG: f64 = 30.0;
 
+/// The vertices on a crease: an edge whose two panels' normals differ by more than
+/// [`CREASE_DEG`] marks both its ends.
+pub fn crease_vertices(mesh: &crate::mesh::Mesh) -> Vec<bool> {
+    let cos_crease = CREASE_DEG.to_radians().cos();
+    let mut on = vec![false; mesh.vertices.len()];
+    for (&(a, b), u) in &mesh.edge_uses() {
+        if u.len() == 2 && mesh.panels[u[0].0].normal.dot(mesh.panels[u[1].0].normal) < cos_crease {
+            on[a] = true;
+            on[b] = true;
+        }
+    }
+    on
+}
+
 /// Vertex normals of the smooth surface through the mesh (module docs). `faces` lists each
 /// face's vertex indices, unit normal and area; `vertices` are the positions. Vertices used by no
 /// face get a zero normal.
