@@ -507,10 +507,18 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                             formulation::SURVEYED_MAX_TURN_DEG
                         ));
                     }
+                    if c.crease_edges > 0 {
+                        closed_warnings.push(format!(
+                            "{} edges where neighbouring panels meet at more than {:.0} deg are treated as sharp edges of the body: the flow is singular there and the panels' error falls slowly with refinement; the error estimate includes a rough bound for them (set on a box); if the body is smooth there, the mesh is too coarse to show it",
+                            c.crease_edges,
+                            crate::mesh::normals::CREASE_DEG
+                        ));
+                    }
                     Some(formulation::error_estimate(
                         &s.added_mass.transfer(r).m,
                         &about(c.discretisation),
                         &about(c.faceting),
+                        &c.crease_fraction,
                         size,
                     ))
                 }
@@ -531,6 +539,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                             &dm,
                             &about(c.discretisation),
                             &about(c.faceting),
+                            &c.crease_fraction,
                             size,
                         );
                         std::array::from_fn(|i| {

@@ -51,7 +51,21 @@ pub struct FacetingChange {
     /// `8 s / l` for an edge of length `l` and sagitta `s`, and the panel it belongs to: the
     /// first-order change assumes this is small.
     pub max_turn: (f64, usize),
+    /// Per mode, the share of the slip-flow energy `sum_k A_k |grad_S phi - v^t|^2` carried by
+    /// the panels along convex creases, each weighted by the strength of the flow's
+    /// singularity there, `3 (1 - pi / alpha)` (1 for a right-angled edge; `alpha = pi +
+    /// theta` the fluid-side angle, `theta` the angle between the normals; the velocity grows
+    /// like `r^(pi / alpha - 1)` at the edge: Batchelor, *An Introduction to Fluid Dynamics*,
+    /// sec. 6.5). The panels' own error there falls slowly with refinement (order about 1.2
+    /// on a box).
+    pub crease_fraction: [f64; 6],
+    /// Number of convex crease edges.
+    pub crease_edges: usize,
 }
+
+/// One panel's share: its matrix change, gap volume, largest edge turning angle and the six
+/// modes' squared slip speeds `|grad_S phi - v^t|^2`.
+type PanelTerms = ([[f64; 6]; 6], f64, f64, [f64; 6]);
 
 /// The rigid velocity field of mode `m` at `x` about `x_ref`.
 #[inline]
@@ -132,7 +146,7 @@ pub fn faceting_change(
     for nb in &mut nbrs {
         nb.sort_unstable();
     }
-    let per_panel: Vec<([[f64; 6]; 6], f64, f64)> = (0..mesh.len())
+    let per_panel: Vec<PanelTerms> = (0..mesh.len())
         .into_par_iter()
         .map(|k| {
             let p = &mesh.panels[k];
@@ -185,13 +199,18 @@ pub fn faceting_change(
                     d[i][j] = rho * gap * (w[i].dot(w[j]) - v[i].dot(v[j]));
                 }
             }
-            (d, gap, turn)
+            let slip: [f64; 6] = std::array::from_fn(|m| w[m].length_squared());
+            (d, gap, turn, slip)
         })
         .collect();
     let mut delta = [[0.0; 6]; 6];
     let mut gap_volume = 0.0;
     let mut max_turn = (0.0f64, 0usize);
-    for (k, (d, g, turn)) in per_panel.iter().enumerate() {
+    let mut slip_energy = [0.0f64; 6];
+    for (k, (d, g, turn, sl)) in per_panel.iter().enumerate() {
+        for (e, s) in slip_energy.iter_mut().zip(sl) {
+            *e += mesh.panels[k].area * s;
+        }
         gap_volume += g;
         if *turn > max_turn.0 {
             max_turn = (*turn, k);
@@ -202,9 +221,35 @@ pub fn faceting_change(
             }
         }
     }
+    let mut crease_energy = [0.0f64; 6];
+    let mut crease_edges = 0;
+    for u in uses.values() {
+        if let [(a, _), (b, _)] = u[..] {
+            let (pa, pb) = (&mesh.panels[a], &mesh.panels[b]);
+            let c = pa.normal.dot(pb.normal).clamp(-1.0, 1.0);
+            // Convex: each panel's centroid lies behind the other's plane.
+            if c >= cos_crease || (pb.centroid - pa.centroid).dot(pa.normal) >= 0.0 {
+                continue;
+            }
+            crease_edges += 1;
+            let alpha = std::f64::consts::PI + c.acos();
+            let strength = 3.0 * (1.0 - std::f64::consts::PI / alpha);
+            for (m, e) in crease_energy.iter_mut().enumerate() {
+                *e += strength * (pa.area * per_panel[a].3[m] + pb.area * per_panel[b].3[m]);
+            }
+        }
+    }
     FacetingChange {
         delta,
         gap_volume,
         max_turn,
+        crease_edges,
+        crease_fraction: std::array::from_fn(|m| {
+            if slip_energy[m] > 0.0 {
+                crease_energy[m] / slip_energy[m]
+            } else {
+                0.0
+            }
+        }),
     }
 }

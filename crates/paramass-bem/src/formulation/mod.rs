@@ -190,6 +190,10 @@ pub struct Corrections {
     pub gap_volume: f64,
     /// [`facet::FacetingChange::max_turn`].
     pub max_turn: (f64, usize),
+    /// [`facet::FacetingChange::crease_fraction`].
+    pub crease_fraction: [f64; 6],
+    /// [`facet::FacetingChange::crease_edges`].
+    pub crease_edges: usize,
 }
 
 /// The largest edge turning angle ([`facet::FacetingChange::max_turn`], degrees) of the meshes
@@ -204,10 +208,22 @@ pub const ESTIMATE_FACET_SHARE: f64 = 0.15;
 /// [`error_estimate`].
 pub const ESTIMATE_DISCRETISATION_SHARE: f64 = 0.6;
 
+/// Share of the crease fraction ([`facet::FacetingChange::crease_fraction`]) taken as the
+/// error of the panels along sharp convex edges in [`error_estimate`].
+pub const ESTIMATE_CREASE_SHARE: f64 = 0.3;
+
 /// Relative error estimate of each diagonal entry of the corrected direct-method matrix `m`,
-/// from its two corrections (all three about the same point):
+/// from its two corrections (all three about the same point) and the crease fraction `crease`:
 /// `e_j = ESTIMATE_FLOOR + (ESTIMATE_FACET_SHARE |faceting_jj| +
-/// ESTIMATE_DISCRETISATION_SHARE |discretisation_jj|) / |m_jj|`.
+/// ESTIMATE_DISCRETISATION_SHARE |discretisation_jj|) / |m_jj| + ESTIMATE_CREASE_SHARE
+/// crease_j`.
+///
+/// The crease term is for bodies with sharp convex edges (a box, a flat-ended cylinder), where
+/// the flow is singular and the constant panels' error falls only like `h^1.2`; neither
+/// correction sees it. Its share was set on a 2:1:1 box at 160-2560 panels against the value
+/// extrapolated from 2560, 5760 and 10 240 panels (errors 1.2-27 %, largest for the roll about
+/// the long axis; 0.3 covers all 18 entries, up to 6.6x over), so it is a rough bound; it is
+/// computed about the solve's centre (the bounding box's), not the reference point.
 ///
 /// Assumptions: what the corrections leave is a share of each (both are first-order in
 /// `h^2`; the defect correction recovers about 60 % of the flat-panel error, the rest comes from
@@ -215,9 +231,10 @@ pub const ESTIMATE_DISCRETISATION_SHARE: f64 = 0.6;
 /// were **chosen on the calibration survey** of `tests/closed_accuracy.rs` (spheres, ellipsoids
 /// 3:2:1, prolate and oblate 2:1 and a 4:1 prolate; latitude-longitude quads, their split
 /// triangles, icosahedral and jittered icosahedral triangles; 512-3968 panels: 113 cases),
-/// where they cover 108 of 113 (mesh, nonzero diagonal entry) cases (95.6 %), the largest
-/// over-estimate where the true error is above 0.05 % being 5.2x; and checked on a second set
-/// not used to choose them (the test's `validation` meshes; README accuracy section). The
+/// where they cover 100 of the 103 cases of unwarned meshes (97.1 %), the largest
+/// over-estimate where the true error is above 0.05 % being 5.4x; on a second set not used to
+/// choose them (cube-spheres, other resolutions and ratios, more strongly jittered triangles)
+/// 69 of 69, largest 4.4x, one mesh warned (panels meeting at more than 30 degrees). The
 /// misses are the axial modes of the 4:1 prolate spheroid on latitude-longitude meshes whose
 /// first band turns through more than 30 degrees at the nose (beyond
 /// [`SURVEYED_MAX_TURN_DEG`], warned). An entry that vanishes gets 0: a translational one
@@ -228,6 +245,7 @@ pub fn error_estimate(
     m: &[[f64; 6]; 6],
     discretisation: &[[f64; 6]; 6],
     faceting: &[[f64; 6]; 6],
+    crease: &[f64; 6],
     length_m: f64,
 ) -> [f64; 6] {
     let big = (0..3).fold(0.0f64, |a, i| a.max(m[i][i].abs()));
@@ -241,6 +259,7 @@ pub fn error_estimate(
             + (ESTIMATE_FACET_SHARE * faceting[i][i].abs()
                 + ESTIMATE_DISCRETISATION_SHARE * discretisation[i][i].abs())
                 / v
+            + ESTIMATE_CREASE_SHARE * crease[i]
     })
 }
 
@@ -421,6 +440,8 @@ pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
                 faceting: f.delta,
                 gap_volume: f.gap_volume,
                 max_turn: f.max_turn,
+                crease_fraction: f.crease_fraction,
+                crease_edges: f.crease_edges,
             };
             (AddedMass::from_matrix(total), phi, Some(c))
         }
