@@ -19,7 +19,8 @@ pub mod solve;
 pub use formulation::{solve_closed, BemError, Formulation, Options};
 pub use mesh::{Mesh, MeshError, MeshReport, Panel};
 pub use problem::{
-    solve, Body, FormulationChoice, Method, Solution, SolveOptions, SymmetryChoice, SymmetryUsed,
+    solve, Body, FormulationChoice, Method, MirrorPlaneReport, Solution, SolveOptions,
+    SymmetryChoice, SymmetryUsed,
 };
 pub use solve::SolverChoice;
 pub mod convergence;

@@ -11,7 +11,9 @@
 //!    for watertight meshes and the open doublet sheet for meshes with free edges; a profile of
 //!    revolution goes to the axisymmetric solver;
 //! 4. chooses the symmetry: a given [`CyclicSymmetry`] (verified) sends an open sheet to the
-//!    block-circulant solver;
+//!    block-circulant solver; the mirror planes of a mesh are detected
+//!    ([`symmetry::detect_mirrors`]) and reported in [`Solution::mirror_planes`], not yet used
+//!    to reduce the solve;
 //! 5. plans the memory of the chosen path against the budget
 //!    ([`crate::solve::memory_budget`]: host, RLIMIT_AS, cgroup) before assembling anything;
 //! 6. solves about the mesh's bounding-box centre (translated to the origin, which keeps the
@@ -167,6 +169,15 @@ pub struct SymmetryUsed {
     pub detected: bool,
 }
 
+/// A mirror (reflection) plane of the mesh, as reported in [`Solution::mirror_planes`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MirrorPlaneReport {
+    /// A point of the plane (the panels' area centroid), m, in the mesh's axes.
+    pub point_m: [f64; 3],
+    /// Unit normal (largest component positive).
+    pub normal: [f64; 3],
+}
+
 /// Per-panel data of a mesh solution, about the reference point.
 #[derive(Debug, Clone)]
 pub struct Fields {
@@ -197,6 +208,11 @@ pub struct Solution {
     pub iterations: usize,
     /// Symmetry used.
     pub symmetry: Option<SymmetryUsed>,
+    /// Mirror planes of a mesh body found by [`symmetry::detect_mirrors`] (tolerance
+    /// [`DETECT_TOLERANCE`]); empty for a profile or when there are none. Detected and reported
+    /// only: no solve is reduced by them yet (the block-circulant path uses the cyclic
+    /// symmetry only).
+    pub mirror_planes: Vec<MirrorPlaneReport>,
     /// Panels (mesh) or elements (profile).
     pub panels: usize,
     /// Vertices (mesh) or nodes (profile).
@@ -555,6 +571,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                 },
                 iterations: s.iterations,
                 symmetry: None,
+                mirror_planes: Vec::new(),
                 panels: n,
                 vertices: mesh.vertices.len(),
                 free_edges: 0,
@@ -596,6 +613,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                 solver: "lu",
                 iterations: 0,
                 symmetry: None,
+                mirror_planes: Vec::new(),
                 panels: n,
                 vertices: mesh.vertices.len(),
                 free_edges: s.free_edges,
@@ -656,6 +674,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                     axis: s.axis.normalize_or_zero().to_array(),
                     detected: matches!(opts.symmetry, SymmetryChoice::Auto),
                 }),
+                mirror_planes: Vec::new(),
                 panels: n,
                 vertices: mesh.vertices.len(),
                 free_edges: s.free_edges,
@@ -704,6 +723,33 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
             transfer_modes(q, r);
         }
     }
+    // Mirror planes: detected and reported, not used by the solve. A quadrilateral mesh
+    // written as triangles (STL) has each quadrilateral split along one diagonal, which no
+    // mirror keeps panel by panel: then the planes of the quadrilaterals they pair into.
+    let mut planes = symmetry::detect_mirrors(&local, DETECT_TOLERANCE);
+    if planes.is_empty() && local.panels.iter().any(|p| p.n_nodes == 3) {
+        let rc = match recombined {
+            Some(rc) => Some(rc),
+            None => recombine::recombine_triangles(&local),
+        };
+        if let Some(rc) = rc.filter(|rc| rc.merged > 0) {
+            planes = symmetry::detect_mirrors(&rc.mesh, DETECT_TOLERANCE);
+            if !planes.is_empty() {
+                warnings.push(format!(
+                    "{} mirror plane(s) of the {} quadrilaterals the triangles pair into (the triangles' diagonals break them panel by panel); reported, not used by the solve",
+                    planes.len(),
+                    rc.merged
+                ));
+            }
+        }
+    }
+    sol.mirror_planes = planes
+        .into_iter()
+        .map(|p| MirrorPlaneReport {
+            point_m: (p.point + centre).to_array(),
+            normal: p.normal.to_array(),
+        })
+        .collect();
     warnings.append(&mut sol.warnings);
     sol.warnings = warnings;
     Ok(sol)
@@ -806,6 +852,7 @@ fn solve_revolution(m: &Meridian, opts: &SolveOptions) -> Result<Solution, BemEr
             axis: [1.0, 0.0, 0.0],
             detected: false,
         }),
+        mirror_planes: Vec::new(),
         panels: ne,
         vertices: m.len(),
         free_edges: 0,

@@ -541,3 +541,273 @@ pub fn solve_open_symmetric(
         memory_bytes: memory_estimate_symmetric(n, symmetry.order),
     })
 }
+
+/// A reflection plane of a mesh: the points `x` with `(x - point) . normal = 0`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct MirrorPlane {
+    /// A point of the plane (the panels' area centroid), m.
+    pub point: DVec3,
+    /// Unit normal, its largest component positive.
+    pub normal: DVec3,
+}
+
+/// Largest number of distinct candidate planes through a symmetry axis that
+/// [`detect_mirrors`] verifies (bisectors of one panel and its look-alikes, see there).
+pub const MIRROR_MAX_AXIS_CANDIDATES: usize = 4096;
+
+/// Relative difference of two second-moment eigenvalues below which their plane is treated as
+/// degenerate (a body of revolution, an `N >= 3`-fold symmetric mesh) by [`detect_mirrors`].
+pub const MIRROR_DEGENERATE_EIGEN: f64 = 1e-2;
+
+/// Area centroid and unit eigenvectors / eigenvalues of the panel second-moment tensor
+/// `sum A (c - c0)(c - c0)^T`; `None` for an empty mesh, zero total area or non-finite data.
+fn second_moments(mesh: &Mesh) -> Option<(DVec3, [f64; 3], [DVec3; 3])> {
+    if mesh.is_empty() {
+        return None;
+    }
+    let area: f64 = mesh.panels.iter().map(|p| p.area).sum();
+    if !(area > 0.0 && area.is_finite()) {
+        return None;
+    }
+    let c0 = mesh
+        .panels
+        .iter()
+        .map(|p| p.centroid * p.area)
+        .sum::<DVec3>()
+        / area;
+    if !c0.is_finite() {
+        return None;
+    }
+    let mut j = [[0.0; 3]; 3];
+    for p in &mesh.panels {
+        let d = p.centroid - c0;
+        for (r, row) in j.iter_mut().enumerate() {
+            for (c, v) in row.iter_mut().enumerate() {
+                *v += p.area * d[r] * d[c];
+            }
+        }
+    }
+    if j.iter().flatten().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let (l, e) = symmetric_eigen3(j);
+    Some((c0, l, e))
+}
+
+/// The sign convention of a plane normal: unit length, largest-magnitude component positive.
+fn canonical_normal(n: DVec3) -> DVec3 {
+    let n = n.normalize_or_zero();
+    let a = n.abs();
+    let big = if a.x >= a.y && a.x >= a.z {
+        n.x
+    } else if a.y >= a.z {
+        n.y
+    } else {
+        n.z
+    };
+    if big < 0.0 {
+        -n
+    } else {
+        n
+    }
+}
+
+/// Whether the reflection in the plane through `c0` with unit normal `nrm` maps every panel of
+/// `mesh` onto a panel (centroid within `tol` found in `grid`, same corner count, area within
+/// round-off plus what `tol` allows, every reflected corner within `tol` of one of its
+/// corners) and no two panels onto the same one. `stamp` is scratch space of `mesh.len()`
+/// entries, `id` a value not yet stored in it. Stops at the first panel that fails.
+#[allow(clippy::too_many_arguments)] // the shared lookup structures of one detection
+fn is_mirror(
+    mesh: &Mesh,
+    grid: &PointGrid,
+    centroids: &[DVec3],
+    tol: f64,
+    c0: DVec3,
+    nrm: DVec3,
+    stamp: &mut [u32],
+    id: u32,
+) -> bool {
+    let reflect = |v: DVec3| v - nrm * (2.0 * (v - c0).dot(nrm));
+    for panel in &mesh.panels {
+        let Some(q) = nearest(grid, tol, centroids, reflect(panel.centroid)) else {
+            return false;
+        };
+        let other = &mesh.panels[q];
+        if stamp[q] == id || other.n_nodes != panel.n_nodes {
+            return false;
+        }
+        let d = panel.diameter.max(other.diameter);
+        if (panel.area - other.area).abs() > 1e-6 * panel.area.max(other.area) + 4.0 * tol * d {
+            return false;
+        }
+        let corners_ok = panel.node_slice().iter().all(|&a| {
+            let ra = reflect(mesh.vertices[a]);
+            other
+                .node_slice()
+                .iter()
+                .any(|&b| mesh.vertices[b].distance(ra) <= tol)
+        });
+        if !corners_ok {
+            return false;
+        }
+        stamp[q] = id;
+    }
+    true
+}
+
+/// Finds the reflection planes that map `mesh` onto itself.
+///
+/// A plane qualifies when the reflection in it carries every panel, as the set of its corner
+/// positions, onto a panel of the mesh (one-to-one), within `tolerance` times the bounding-box
+/// diagonal (a positive relative tolerance below `0.1`;
+/// [`DETECT_TOLERANCE`](crate::problem::DETECT_TOLERANCE), `1e-5`, suits single-precision
+/// STL). The orientation of the panels is not compared (a reflection reverses it; an open sheet
+/// may be oriented either way).
+///
+/// Method. A reflection that maps the mesh onto itself preserves the panel areas, hence the
+/// area centroid `c0` of the panels (which lies on the plane) and the second-moment tensor
+/// `J = sum A (c - c0)(c - c0)^T` (whose eigenvector the plane's normal is). The candidates,
+/// all through `c0`, have the normals:
+/// 1. the three eigenvectors of `J` (enough when its eigenvalues are distinct, e.g. an
+///    ellipsoid or a box with unequal sides);
+/// 2. the coordinate axes (for meshes whose eigenvectors are ill-defined: a cube, a sphere);
+/// 3. when two eigenvalues agree to [`MIRROR_DEGENERATE_EIGEN`] (a body of revolution, an
+///    `N`-gore canopy, any `N >= 3`-fold symmetric mesh; all three for a sphere or a cube), the
+///    planes containing the axis (the third eigenvector, and also each coordinate axis when all
+///    three agree) that carry a reference panel `p` (the one farthest from the axis) onto a
+///    panel `q` at the same axial position and radius: the plane through the axis and `p`'s
+///    centroid, and the bisector of `p` and each such `q`. Any mirror plane containing the axis
+///    is among them (it must carry `p` onto such a `q`). For an `N`-fold cyclic symmetry with
+///    one mirror plane at angle `phi0` these are exactly the angles `phi0 + k pi / N` that the
+///    symmetry allows (through the gore centre lines and the seams of a canopy: `N` planes),
+///    found without knowing `N` and also when a panel centred on the axis keeps
+///    [`sector_ordering`] from verifying the rotation. At most
+///    [`MIRROR_MAX_AXIS_CANDIDATES`] distinct axis planes are tried per axis.
+///
+/// Each distinct candidate is verified by reflecting every panel's centroid and corners and
+/// matching them through a hash grid ([`PointGrid`], cells of the tolerance): `O(n)` per
+/// candidate, stopping at the first panel that fails (a wrong plane usually fails at once), so
+/// the cost is `O(n)` for the scan plus `O(n)` per plane found. Returns every verified plane
+/// once (normals canonical: largest component positive), in candidate order; the planes found
+/// are those among the candidates, so for a mesh with many planes (an icosphere has 15) at
+/// least the coordinate planes and the axis planes of the candidate axes are reported, not
+/// necessarily all. Empty for an empty or degenerate mesh (no area, non-finite coordinates) or
+/// an invalid tolerance; never panics.
+///
+/// The planes are reported by [`crate::problem::solve`] but not yet used to reduce the solve:
+/// the block-circulant path uses the cyclic symmetry only.
+pub fn detect_mirrors(mesh: &Mesh, tolerance: f64) -> Vec<MirrorPlane> {
+    if !(tolerance.is_finite() && tolerance > 0.0 && tolerance < 0.1) {
+        return Vec::new();
+    }
+    if mesh.vertices.iter().any(|v| !v.is_finite()) {
+        return Vec::new();
+    }
+    let Some((c0, l, e)) = second_moments(mesh) else {
+        return Vec::new();
+    };
+    let diag = mesh.bbox_diagonal();
+    let tol = tolerance * diag;
+    if !(tol > 0.0 && tol.is_finite()) {
+        return Vec::new();
+    }
+    let n = mesh.len();
+    let centroids: Vec<DVec3> = mesh.panels.iter().map(|p| p.centroid).collect();
+    let lmax = l
+        .iter()
+        .fold(0.0f64, |a, v| a.max(v.abs()))
+        .max(f64::MIN_POSITIVE);
+    let close = |a: f64, b: f64| (a - b).abs() <= MIRROR_DEGENERATE_EIGEN * lmax;
+
+    let mut candidates: Vec<DVec3> = e.to_vec();
+    candidates.extend([DVec3::X, DVec3::Y, DVec3::Z]);
+    let mut axes: Vec<DVec3> = (0..3)
+        .filter(|&k| close(l[(k + 1) % 3], l[(k + 2) % 3]))
+        .map(|k| e[k])
+        .collect();
+    if axes.len() == 3 {
+        axes.extend([DVec3::X, DVec3::Y, DVec3::Z]);
+    }
+    // Candidate planes through each axis: from a reference panel and its look-alikes.
+    for axis in axes {
+        let a = axis.normalize_or_zero();
+        if a == DVec3::ZERO {
+            continue;
+        }
+        let split = |c: DVec3| {
+            let d = c - c0;
+            let h = d.dot(a);
+            (h, d - a * h)
+        };
+        let Some((ip, rp)) = centroids
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| (i, split(c).1.length()))
+            .max_by(|x, y| x.1.total_cmp(&y.1))
+        else {
+            continue;
+        };
+        if rp <= 4.0 * tol {
+            continue; // every centroid on the axis: nothing to bisect
+        }
+        let (hp, dp) = split(centroids[ip]);
+        let area_p = mesh.panels[ip].area;
+        let d_p = mesh.panels[ip].diameter;
+        let mut found = 0usize;
+        // The plane through the axis and p itself.
+        candidates.push(a.cross(dp));
+        for (q, &c) in centroids.iter().enumerate() {
+            if found >= MIRROR_MAX_AXIS_CANDIDATES {
+                break;
+            }
+            let (h, d) = split(c);
+            let other = &mesh.panels[q];
+            if q == ip
+                || (h - hp).abs() > 4.0 * tol
+                || (d.length() - rp).abs() > 4.0 * tol
+                || other.n_nodes != mesh.panels[ip].n_nodes
+                || (other.area - area_p).abs() > 1e-6 * area_p + 4.0 * tol * d_p
+            {
+                continue;
+            }
+            let chord = d - dp;
+            if chord.length() <= 4.0 * tol {
+                continue;
+            }
+            candidates.push(chord);
+            found += 1;
+        }
+    }
+
+    // Distinct candidate normals (up to sign), then verification.
+    let grid = PointGrid::from_points(&centroids, tol);
+    let mut stamp = vec![0u32; n];
+    let mut tried: std::collections::HashSet<[i64; 3]> = std::collections::HashSet::new();
+    let mut planes = Vec::new();
+    for cand in candidates {
+        let nrm = canonical_normal(cand);
+        if !nrm.is_finite() || nrm == DVec3::ZERO {
+            continue;
+        }
+        // Normals equal to 1e-7 (round-off of the same candidate) are tried once.
+        let key = (nrm * 1e7).round();
+        if !tried.insert([key.x as i64, key.y as i64, key.z as i64]) {
+            continue;
+        }
+        let id = tried.len() as u32;
+        if is_mirror(mesh, &grid, &centroids, tol, c0, nrm, &mut stamp, id) {
+            // The same plane found from a slightly different candidate (round-off): once.
+            if !planes
+                .iter()
+                .any(|p: &MirrorPlane| p.normal.cross(nrm).length() < 1e-6)
+            {
+                planes.push(MirrorPlane {
+                    point: c0,
+                    normal: nrm,
+                });
+            }
+        }
+    }
+    planes
+}

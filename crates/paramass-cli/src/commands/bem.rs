@@ -259,6 +259,8 @@ struct Doc {
     formulation: &'static str,
     solver: &'static str,
     symmetry: Option<paramass_bem::SymmetryUsed>,
+    /// Mirror planes of a mesh body (detected and reported; not used by the solve).
+    mirror_planes: Vec<paramass_bem::MirrorPlaneReport>,
     /// Relative error estimate of each diagonal entry (null where none is computed).
     error_estimate: Option<[f64; 6]>,
     gmres_iterations: usize,
@@ -709,6 +711,11 @@ fn finite_or_fail(doc: &Doc) -> anyhow::Result<()> {
     for &e in doc.error_estimate.iter().flatten() {
         check("the error estimate", e)?;
     }
+    for p in &doc.mirror_planes {
+        for &v in p.point_m.iter().chain(&p.normal) {
+            check("a mirror plane", v)?;
+        }
+    }
     if let Some(r) = &doc.refinement {
         for row in &r.extrapolated_added_mass {
             for &v in row {
@@ -810,6 +817,7 @@ fn doc(
         formulation: sol.method.label(),
         solver: sol.solver,
         symmetry: sol.symmetry,
+        mirror_planes: sol.mirror_planes.clone(),
         error_estimate: sol.error_estimate,
         gmres_iterations: sol.iterations,
         memory_estimate_bytes: sol.memory_bytes,
@@ -833,6 +841,36 @@ fn matrix_table(m: &[[f64; 6]; 6]) -> String {
         t.row(row);
     }
     t.render()
+}
+
+/// The text-table line of the mirror planes: their count and normals (at most six listed).
+fn mirror_line(planes: &[paramass_bem::MirrorPlaneReport]) -> String {
+    if planes.is_empty() {
+        return "mirror planes: none detected".into();
+    }
+    let mut normals: Vec<String> = planes
+        .iter()
+        .take(6)
+        .map(|p| {
+            format!(
+                "({}, {}, {})",
+                sig(p.normal[0], 4),
+                sig(p.normal[1], 4),
+                sig(p.normal[2], 4)
+            )
+        })
+        .collect();
+    if planes.len() > 6 {
+        normals.push(format!("... {} more", planes.len() - 6));
+    }
+    format!(
+        "mirror planes: {} (normals {}; through ({}, {}, {}) m; reported, not used by the solve)",
+        planes.len(),
+        normals.join(", "),
+        sig(planes[0].point_m[0], 5),
+        sig(planes[0].point_m[1], 5),
+        sig(planes[0].point_m[2], 5)
+    )
 }
 
 fn print_table(d: &Doc) {
@@ -895,6 +933,11 @@ fn print_table(d: &Doc) {
                 .join(", ")
         ),
         None => println!("relative error estimate: not computed for this formulation"),
+    }
+    if d.formulation == "axisymmetric" {
+        println!("mirror planes: every plane through the axis (body of revolution; not searched)");
+    } else {
+        println!("{}", mirror_line(&d.mirror_planes));
     }
     println!(
         "relative asymmetry {:.2e}; assembly {} s, solve {} s, wall {} s",
