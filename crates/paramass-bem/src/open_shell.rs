@@ -86,22 +86,47 @@ pub fn doublet_panel_velocity(p: DVec3, v: &[DVec3]) -> DVec3 {
 /// Edges used by exactly one panel (the sheet's free edges: skirt, vent rim), as sorted
 /// vertex pairs.
 pub fn free_edges(mesh: &Mesh) -> Vec<(usize, usize)> {
-    let mut count: std::collections::HashMap<(usize, usize), usize> =
-        std::collections::HashMap::new();
-    for p in &mesh.panels {
-        let v = p.node_slice();
-        for k in 0..v.len() {
-            let (a, b) = (v[k], v[(k + 1) % v.len()]);
-            *count.entry((a.min(b), a.max(b))).or_insert(0) += 1;
-        }
-    }
-    let mut free: Vec<(usize, usize)> = count
+    let mut free: Vec<(usize, usize)> = mesh
+        .edge_uses()
         .into_iter()
-        .filter(|&(_, c)| c == 1)
+        .filter(|(_, u)| u.len() == 1)
         .map(|(e, _)| e)
         .collect();
     free.sort_unstable();
     free
+}
+
+/// How far the panels at the free edge are from the uniform strip that the quarter-panel
+/// inset ([`inset_free_edges`]) assumes: the largest ratio (either way) between the width of a
+/// free-edge panel across the edge, `A / l_free`, and the width of an interior neighbour
+/// beyond it, `A / l_shared` (1 for a uniform strip of quadrilaterals; rim-clustered or graded
+/// spacing gives more). 1 for a mesh without free edges.
+pub fn edge_row_grading(mesh: &Mesh) -> f64 {
+    let uses = mesh.edge_uses();
+    let mut free_len = vec![0.0f64; mesh.len()];
+    for (&(a, b), u) in &uses {
+        if let [(p, _)] = u[..] {
+            free_len[p] += mesh.vertices[a].distance(mesh.vertices[b]);
+        }
+    }
+    let mut worst = 1.0f64;
+    for (&(a, b), u) in &uses {
+        if let [(p, _), (q, _)] = u[..] {
+            // One panel on the free edge, the other not.
+            let (e, i) = match (free_len[p] > 0.0, free_len[q] > 0.0) {
+                (true, false) => (p, q),
+                (false, true) => (q, p),
+                _ => continue,
+            };
+            let l = mesh.vertices[a].distance(mesh.vertices[b]);
+            let we = mesh.panels[e].area / free_len[e];
+            let wi = mesh.panels[i].area / l;
+            if we > 0.0 && wi > 0.0 {
+                worst = worst.max(we / wi).max(wi / we);
+            }
+        }
+    }
+    worst
 }
 
 /// The mesh with every free-edge vertex moved a fraction `f` of the way along its edges to the

@@ -255,6 +255,11 @@ pub const DETECT_TOLERANCE: f64 = 1e-5;
 /// constant-doublet solver instead of the dense Galerkin sheet.
 pub const GALERKIN_MAX_SYMMETRIC_UNKNOWNS: usize = 4000;
 
+/// Above this free-edge grading ([`open_shell::edge_row_grading`]) the constant-doublet path
+/// warns: its quarter-panel inset assumes uniform edge panels (uniform polar meshes give about
+/// 1.0-1.1; rim-clustered ones, measured 1.4-8 % off, 2 and more).
+pub const DOUBLET_EDGE_GRADING: f64 = 1.5;
+
 /// Largest cyclic order the automatic detection tries.
 pub const DETECT_MAX_ORDER: usize = 720;
 
@@ -559,10 +564,11 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                             size,
                         );
                         std::array::from_fn(|i| {
-                            if de[i] == 0.0 || sm[i][i] == 0.0 {
+                            // Relative to the direct value, the better estimate of the exact.
+                            if de[i] == 0.0 || dm[i][i] == 0.0 {
                                 0.0
                             } else {
-                                ((sm[i][i] - dm[i][i]) / sm[i][i]).abs() + de[i]
+                                ((sm[i][i] - dm[i][i]) / dm[i][i]).abs() + de[i]
                             }
                         })
                     })
@@ -666,6 +672,12 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                     "lu",
                 ),
             };
+            let grading = open_shell::edge_row_grading(solved);
+            if grading > DOUBLET_EDGE_GRADING {
+                warnings.push(format!(
+                    "graded free edge on the constant-doublet path: neighbouring panel widths at the free edge differ by {grading:.1}x, while the quarter-panel inset assumes a uniform strip; such meshes were measured 1.4-8 % off (rim-clustered disks and caps, 4800-9000 panels), and this path gives no error estimate: use uniform panels at the free edge, or fewer than {GALERKIN_MAX_SYMMETRIC_UNKNOWNS} vertices for the Galerkin sheet"
+                ));
+            }
             if closed {
                 warnings.push("the mesh is closed: the doublet sheet gives the exterior plus the interior (enclosed) fluid".into());
             }

@@ -421,3 +421,30 @@ fn error_estimate_covers_a_box() {
         }
     }
 }
+
+#[test]
+fn the_source_method_carries_an_estimate_that_covers_it() {
+    // The paper's source formulation (first order) through the single entry point: its estimate
+    // is its distance to the corrected direct method plus that one's estimate.
+    use paramass_bem::problem::{solve, Body, FormulationChoice, SolveOptions};
+    for (nt, np) in [(16, 32), (32, 64)] {
+        let s = solve(
+            &Body::Mesh(sphere_latlong(1.0, nt, np).unwrap()),
+            &SolveOptions {
+                density: 1.0,
+                formulation: FormulationChoice::ClosedSource,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let est = s.error_estimate.expect("an estimate");
+        for (i, e) in errors(&s.added_mass.m, DVec3::ONE) {
+            println!(
+                "source {nt}x{np} mode {i}: true {:.3e}, estimate {:.3e}",
+                e.abs(),
+                est[i]
+            );
+            assert!(est[i] >= e.abs() && est[i] < 2.0 * e.abs());
+        }
+    }
+}

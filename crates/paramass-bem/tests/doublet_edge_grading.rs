@@ -1,0 +1,33 @@
+//! The constant-doublet (circulant) path names a graded free edge, whose quarter-panel inset
+//! assumes uniform edge panels: measured 1.4-8 % off on rim-clustered disks and caps.
+
+use paramass_bem::mesh::families::{sheet_mesh, Family, Sheet};
+use paramass_bem::open_shell::edge_row_grading;
+use paramass_bem::problem::{solve, Body, SolveOptions, DOUBLET_EDGE_GRADING};
+
+#[test]
+fn graded_free_edges_are_measured_and_warned_on_the_circulant_path() {
+    let disk = Sheet::Disk { a: 1.0 };
+    let uniform = sheet_mesh(disk, Family::QuadUniform, 1000, 11).unwrap();
+    let cosine = sheet_mesh(disk, Family::QuadCosine, 1000, 11).unwrap();
+    let (gu, gc) = (edge_row_grading(&uniform), edge_row_grading(&cosine));
+    println!("grading: uniform {gu:.3}, cosine {gc:.3}");
+    assert!(gu < 1.2, "{gu}");
+    assert!(gc > DOUBLET_EDGE_GRADING, "{gc}");
+    // A rim-clustered polar disk large enough (> 4000 vertices) for the circulant path.
+    let big = sheet_mesh(disk, Family::QuadCosine, 9000, 11).unwrap();
+    let s = solve(
+        &Body::Mesh(big),
+        &SolveOptions {
+            density: 1.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let err = s.added_mass.m[0][0] / (8.0 / 3.0) - 1.0;
+    println!("{:?} {:?}; lambda11 error {err:+.4}", s.method, s.warnings);
+    assert!(s.symmetry.is_some(), "the circulant path was expected");
+    assert!(s.warnings.iter().any(|w| w.contains("graded free edge")));
+    // The warning is about a real error: this mesh is more than 1 % off.
+    assert!(err.abs() > 0.01, "{err}");
+}
