@@ -255,6 +255,11 @@ pub const DETECT_TOLERANCE: f64 = 1e-5;
 /// constant-doublet solver instead of the dense Galerkin sheet.
 pub const GALERKIN_MAX_SYMMETRIC_UNKNOWNS: usize = 4000;
 
+/// A detected-symmetric sheet with a graded free edge ([`DOUBLET_EDGE_GRADING`]) is solved by
+/// the Galerkin sheet up to this many vertices (about 25 s and 0.6 GB at the limit on this
+/// 2-core machine), instead of the circulant constant doublets.
+pub const GALERKIN_MAX_GRADED_UNKNOWNS: usize = 8000;
+
 /// Above this free-edge grading ([`open_shell::edge_row_grading`]) the constant-doublet path
 /// warns: its quarter-panel inset assumes uniform edge panels (uniform polar meshes give about
 /// 1.0-1.1; rim-clustered ones, measured 1.4-8 % off, 2 and more).
@@ -451,14 +456,37 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
     };
     // The Galerkin sheet for open meshes, unless a cyclic symmetry was given, or was detected
     // on a mesh whose Galerkin system would be large (the circulant constant-doublet solver is
-    // then orders of magnitude faster), or constant doublets were asked for.
+    // then orders of magnitude faster), or constant doublets were asked for. A detected
+    // symmetric mesh with a graded free edge, which the constant doublets' inset does not suit
+    // (1.4-8 % off), stays on the Galerkin sheet up to GALERKIN_MAX_GRADED_UNKNOWNS vertices
+    // when its memory fits.
+    let nv = mesh.vertices.len();
+    let graded_to_galerkin = sym.is_some()
+        && matches!(opts.symmetry, SymmetryChoice::Auto)
+        && nv > GALERKIN_MAX_SYMMETRIC_UNKNOWNS
+        && nv <= GALERKIN_MAX_GRADED_UNKNOWNS
+        && {
+            let grading = open_shell::edge_row_grading(&local);
+            let fits = galerkin::memory_estimate(nv, 2 * n)
+                <= opts
+                    .memory_limit
+                    .unwrap_or_else(|| solve::memory_budget().bytes);
+            if grading > DOUBLET_EDGE_GRADING && fits {
+                warnings.push(format!(
+                    "cyclic symmetry detected, but neighbouring panel widths at the free edge differ by {grading:.1}x, which the circulant constant doublets do not suit: solved by the Galerkin sheet instead (slower, with its error estimate)"
+                ));
+                true
+            } else {
+                false
+            }
+        };
     let method = if method == Method::OpenDoublet
         && !closed
         && opts.formulation != FormulationChoice::OpenConstant
         && match (&sym, opts.symmetry) {
             (None, _) => true,
             (Some(_), SymmetryChoice::Cyclic(_)) => false,
-            (Some(_), _) => mesh.vertices.len() <= GALERKIN_MAX_SYMMETRIC_UNKNOWNS,
+            (Some(_), _) => nv <= GALERKIN_MAX_SYMMETRIC_UNKNOWNS || graded_to_galerkin,
         } {
         Method::OpenGalerkin
     } else {
@@ -675,7 +703,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
             let grading = open_shell::edge_row_grading(solved);
             if grading > DOUBLET_EDGE_GRADING {
                 warnings.push(format!(
-                    "graded free edge on the constant-doublet path: neighbouring panel widths at the free edge differ by {grading:.1}x, while the quarter-panel inset assumes a uniform strip; such meshes were measured 1.4-8 % off (rim-clustered disks and caps, 4800-9000 panels), and this path gives no error estimate: use uniform panels at the free edge, or fewer than {GALERKIN_MAX_SYMMETRIC_UNKNOWNS} vertices for the Galerkin sheet"
+                    "graded free edge on the constant-doublet path: neighbouring panel widths at the free edge differ by {grading:.1}x, while the quarter-panel inset assumes a uniform strip; such meshes were measured 1.4-8 % off (rim-clustered disks and caps, 4800-9000 panels), and this path gives no error estimate: use uniform panels at the free edge, or at most {GALERKIN_MAX_GRADED_UNKNOWNS} vertices (and the memory for them), which sends such a mesh to the Galerkin sheet"
                 ));
             }
             if closed {

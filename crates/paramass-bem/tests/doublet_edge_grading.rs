@@ -31,3 +31,33 @@ fn graded_free_edges_are_measured_and_warned_on_the_circulant_path() {
     // The warning is about a real error: this mesh is more than 1 % off.
     assert!(err.abs() > 0.01, "{err}");
 }
+
+#[test]
+fn a_graded_symmetric_sheet_below_the_limit_goes_to_the_galerkin_sheet() {
+    // About 6000 vertices (above the 4000 of the symmetric Galerkin limit, below the 8000 of
+    // the graded one), cosine-clustered at the rim: the Galerkin sheet, with its estimate.
+    let disk = Sheet::Disk { a: 1.0 };
+    let mesh = sheet_mesh(disk, Family::QuadCosine, 5000, 11).unwrap();
+    let nv = mesh.vertices.len();
+    let s = solve(
+        &Body::Mesh(mesh),
+        &SolveOptions {
+            density: 1.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let err = s.added_mass.m[0][0] / (8.0 / 3.0) - 1.0;
+    println!(
+        "{nv} vertices: {:?}, lambda11 error {err:+.5}, {:?}",
+        s.method, s.warnings
+    );
+    assert!(nv > 4000 && nv <= 8000, "{nv}");
+    assert!(s.symmetry.is_none());
+    assert!(s
+        .warnings
+        .iter()
+        .any(|w| w.contains("solved by the Galerkin sheet instead")));
+    let e = s.error_estimate.expect("the Galerkin estimate");
+    assert!(err.abs() < 2e-3 && err.abs() <= e[0], "{err} {}", e[0]);
+}
