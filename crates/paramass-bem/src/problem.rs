@@ -544,6 +544,18 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
             let s = formulation::solve_closed(&local, &o)?;
             let about = |m: [[f64; 6]; 6]| AddedMass::from_matrix(m).transfer(r).m;
             let size = (mesh.area() / (4.0 * std::f64::consts::PI)).sqrt();
+            // The corrected direct method's estimate about the reference point.
+            let direct_estimate = |d: &formulation::Solution| {
+                d.corrections.map(|c| {
+                    formulation::error_estimate(
+                        &d.added_mass.transfer(r).m,
+                        &about(c.discretisation),
+                        &about(c.faceting),
+                        &c.crease_fraction,
+                        size,
+                    )
+                })
+            };
             let mut closed_warnings = Vec::new();
             let error_estimate = match (&s.corrections, method) {
                 (Some(c), _) => {
@@ -563,13 +575,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                             crate::mesh::normals::CREASE_DEG
                         ));
                     }
-                    Some(formulation::error_estimate(
-                        &s.added_mass.transfer(r).m,
-                        &about(c.discretisation),
-                        &about(c.faceting),
-                        &c.crease_fraction,
-                        size,
-                    ))
+                    direct_estimate(&s)
                 }
                 (None, Method::ClosedSource) => {
                     // The paper's source method (first order) against the corrected direct
@@ -581,16 +587,9 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                             ..o
                         },
                     )?;
-                    d.corrections.map(|c| {
+                    direct_estimate(&d).map(|de| {
                         let dm = d.added_mass.transfer(r).m;
                         let sm = s.added_mass.transfer(r).m;
-                        let de = formulation::error_estimate(
-                            &dm,
-                            &about(c.discretisation),
-                            &about(c.faceting),
-                            &c.crease_fraction,
-                            size,
-                        );
                         std::array::from_fn(|i| {
                             // Relative to the direct value, the better estimate of the exact.
                             if de[i] == 0.0 || dm[i][i] == 0.0 {

@@ -311,26 +311,7 @@ pub fn detect_cyclic(mesh: &Mesh, tolerance: f64, max_order: usize) -> Option<Cy
     if n < 2 {
         return None;
     }
-    let area: f64 = mesh.panels.iter().map(|p| p.area).sum();
-    if !(area > 0.0 && area.is_finite()) {
-        return None;
-    }
-    let c0 = mesh
-        .panels
-        .iter()
-        .map(|p| p.centroid * p.area)
-        .sum::<DVec3>()
-        / area;
-    let mut j = [[0.0; 3]; 3];
-    for p in &mesh.panels {
-        let d = p.centroid - c0;
-        for (r, row) in j.iter_mut().enumerate() {
-            for (c, v) in row.iter_mut().enumerate() {
-                *v += p.area * d[r] * d[c];
-            }
-        }
-    }
-    let (l, e) = symmetric_eigen3(j);
+    let (c0, l, e) = second_moments(mesh)?;
     let lmax = l
         .iter()
         .fold(0.0f64, |a, v| a.max(v.abs()))

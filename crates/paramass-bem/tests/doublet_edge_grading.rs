@@ -3,7 +3,17 @@
 
 use paramass_bem::mesh::families::{sheet_mesh, Family, Sheet};
 use paramass_bem::open_shell::edge_row_grading;
-use paramass_bem::problem::{solve, Body, SolveOptions, DOUBLET_EDGE_GRADING};
+use paramass_bem::problem::{solve, Body, Solution, SolveOptions, DOUBLET_EDGE_GRADING};
+use paramass_bem::Mesh;
+
+/// The mesh through the single entry point, default choices, density 1.
+fn solve_sheet(mesh: Mesh) -> Solution {
+    let o = SolveOptions {
+        density: 1.0,
+        ..Default::default()
+    };
+    solve(&Body::Mesh(mesh), &o).unwrap()
+}
 
 #[test]
 fn graded_free_edges_are_measured_and_warned_on_the_circulant_path() {
@@ -16,14 +26,7 @@ fn graded_free_edges_are_measured_and_warned_on_the_circulant_path() {
     assert!(gc > DOUBLET_EDGE_GRADING, "{gc}");
     // A rim-clustered polar disk large enough (> 4000 vertices) for the circulant path.
     let big = sheet_mesh(disk, Family::QuadCosine, 9000, 11).unwrap();
-    let s = solve(
-        &Body::Mesh(big),
-        &SolveOptions {
-            density: 1.0,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let s = solve_sheet(big);
     let err = s.added_mass.m[0][0] / (8.0 / 3.0) - 1.0;
     println!("{:?} {:?}; lambda11 error {err:+.4}", s.method, s.warnings);
     assert!(s.symmetry.is_some(), "the circulant path was expected");
@@ -39,14 +42,7 @@ fn a_graded_symmetric_sheet_below_the_limit_goes_to_the_galerkin_sheet() {
     let disk = Sheet::Disk { a: 1.0 };
     let mesh = sheet_mesh(disk, Family::QuadCosine, 5000, 11).unwrap();
     let nv = mesh.vertices.len();
-    let s = solve(
-        &Body::Mesh(mesh),
-        &SolveOptions {
-            density: 1.0,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let s = solve_sheet(mesh);
     let err = s.added_mass.m[0][0] / (8.0 / 3.0) - 1.0;
     println!(
         "{nv} vertices: {:?}, lambda11 error {err:+.5}, {:?}",

@@ -97,14 +97,13 @@ fn mat_vec(m: &[DVec3; 3], v: DVec3) -> DVec3 {
 
 fn panel_data(mesh: &Mesh, k: usize) -> PanelData {
     let p = &mesh.panels[k];
-    let (pts, nn) = mesh.panel_points(k);
-    let kp = KPanel::from_points(&pts[..nn]);
+    let (q, nn) = projected_points(mesh, k);
     let c = p.centroid;
-    let m2 = panel_data_moments(mesh, k);
+    let m2 = second_moment(&q[..nn], c);
     let mut subs = Vec::new();
     let s = 1usize << SUB_LEVELS;
     for t in 1..nn - 1 {
-        let (a, b, cc) = (kp.q[0], kp.q[t], kp.q[t + 1]);
+        let (a, b, cc) = (q[0], q[t], q[t + 1]);
         let at = |i: usize, j: usize| {
             a + (b - a) * (i as f64 / s as f64) + (cc - a) * (j as f64 / s as f64)
         };
@@ -128,12 +127,7 @@ fn panel_data(mesh: &Mesh, k: usize) -> PanelData {
 
 /// The least-squares quadratic reconstructions (six modes) of the panel values `phi`.
 pub fn reconstruct(mesh: &Mesh, phi: &[[f64; 6]]) -> Vec<[Quadratic; 6]> {
-    let mut by_vertex: Vec<Vec<usize>> = vec![Vec::new(); mesh.vertices.len()];
-    for (k, p) in mesh.panels.iter().enumerate() {
-        for &v in p.node_slice() {
-            by_vertex[v].push(k);
-        }
-    }
+    let by_vertex = mesh.vertex_panels();
     let cos_crease = CREASE_DEG.to_radians().cos();
     let crease_vertex = crease_vertices(mesh);
     (0..mesh.len())
@@ -385,7 +379,8 @@ pub fn added_mass_reconstructed(
     let rec = reconstruct(mesh, phi);
     let mut out = [[0.0; 6]; 6];
     for (k, p) in mesh.panels.iter().enumerate() {
-        let pdk = panel_data_moments(mesh, k);
+        let (q, nn) = projected_points(mesh, k);
+        let pdk = second_moment(&q[..nn], p.centroid);
         for i in 0..6 {
             let v = mode_velocity(i, p.centroid, x_ref);
             let ni = v.dot(p.normal);
@@ -407,13 +402,19 @@ pub fn added_mass_reconstructed(
     out
 }
 
-fn panel_data_moments(mesh: &Mesh, k: usize) -> [DVec3; 3] {
+/// Panel `k`'s vertices projected onto its mean plane (the geometry of the kernel's integrals).
+fn projected_points(mesh: &Mesh, k: usize) -> ([DVec3; 4], usize) {
     let (pts, nn) = mesh.panel_points(k);
-    let kp = KPanel::from_points(&pts[..nn]);
-    let c = mesh.panels[k].centroid;
+    (crate::mesh::polygon_geometry(&pts[..nn]).1, nn)
+}
+
+/// Second moment `integral (y - c)(y - c)^T dS` (rows) of the flat polygon `q` about `c`, by a
+/// fan of triangles: `A / 12 (sum p_i p_i^T + s s^T)`, `p_i` the corners relative to `c`,
+/// `s = sum p_i`.
+fn second_moment(q: &[DVec3], c: DVec3) -> [DVec3; 3] {
     let mut m2 = [DVec3::ZERO; 3];
-    for t in 1..nn - 1 {
-        let (a, b, cc) = (kp.q[0], kp.q[t], kp.q[t + 1]);
+    for t in 1..q.len() - 1 {
+        let (a, b, cc) = (q[0], q[t], q[t + 1]);
         let (pa, pb, pc) = (a - c, b - c, cc - c);
         let area = 0.5 * (b - a).cross(cc - a).length();
         let sum = pa + pb + pc;

@@ -96,12 +96,7 @@ pub fn faceting_change(
     let cos_crease = CREASE_DEG.to_radians().cos();
     // Near a crease each panel uses the area-weighted normal of the panels around the vertex on
     // its own side of the crease (within CREASE_DEG of its normal).
-    let mut by_vertex: Vec<Vec<usize>> = vec![Vec::new(); mesh.vertices.len()];
-    for (k, p) in mesh.panels.iter().enumerate() {
-        for &v in p.node_slice() {
-            by_vertex[v].push(k);
-        }
-    }
+    let by_vertex = mesh.vertex_panels();
     let mut near_crease = crease_vertices(mesh);
     let uses = mesh.edge_uses();
     // The vertex normals' quadric fit reaches two rings: within two rings of a crease it is

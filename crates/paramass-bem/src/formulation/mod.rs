@@ -372,16 +372,18 @@ pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
     let to_rows = |x: &Mat<f64>| -> Vec<[f64; 6]> {
         (0..n).map(|i| std::array::from_fn(|j| x[(i, j)])).collect()
     };
-    let mut corrected = None;
+    // The right-hand side of the defect correction of the potentials `x` ([`defect`]).
+    let defect_rhs = |x: &Mat<f64>| -> Mat<f64> {
+        let r = defect::defect(mesh, &to_rows(x));
+        Mat::from_fn(n, 6, |i, j| -r[i][j])
+    };
+    let mut correction = None;
     let (x, iterations) = match used {
         SolverUsed::Lu => {
             let lu = solve::DenseLu::factor(a, n);
             let x = lu.solve(&bmat)?;
             if correct {
-                let phi = to_rows(&x);
-                let r = defect::defect(mesh, &phi);
-                let rm = Mat::from_fn(n, 6, |i, j| -r[i][j]);
-                corrected = Some((phi, lu.solve(&rm)?));
+                correction = Some(lu.solve(&defect_rhs(&x))?);
             }
             (x, 0)
         }
@@ -389,18 +391,15 @@ pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
             let res = solve::gmres(&a, n, &bmat, &opts.gmres)?;
             let mut its = res.iterations;
             if correct {
-                let phi = to_rows(&res.x);
-                let r = defect::defect(mesh, &phi);
-                let rm = Mat::from_fn(n, 6, |i, j| -r[i][j]);
                 // The correction is about 1e-3 of the potential: a relative tolerance of 1e-6
                 // on it is below the main solve's 1e-9 on the potential.
                 let g = GmresOptions {
                     tol: opts.gmres.tol.max(1e-6),
                     ..opts.gmres
                 };
-                let d = solve::gmres(&a, n, &rm, &g)?;
+                let d = solve::gmres(&a, n, &defect_rhs(&res.x), &g)?;
                 its += d.iterations;
-                corrected = Some((phi, d.x));
+                correction = Some(d.x);
             }
             drop(a);
             (res.x, its)
@@ -420,10 +419,11 @@ pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
         }
     };
     let plain = added_mass_from_potential(mesh, &normals, &potential, opts.rho);
-    let (added_mass, potential, corrections) = match corrected {
+    let (added_mass, potential, corrections) = match correction {
         None => (plain, potential, None),
-        Some((phi, dphi)) => {
-            let phi: Vec<[f64; 6]> = phi
+        // Direct formulation: `potential` holds the unknowns themselves.
+        Some(dphi) => {
+            let phi: Vec<[f64; 6]> = potential
                 .iter()
                 .enumerate()
                 .map(|(i, p)| std::array::from_fn(|m| p[m] + dphi[(i, m)]))

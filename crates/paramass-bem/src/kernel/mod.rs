@@ -117,17 +117,14 @@ impl KPanel {
         let (p, n) = mesh.panel_points(i);
         let (normal, q, _area, _c, _d) = crate::mesh::polygon_geometry(&p[..n]);
         let panel = &mesh.panels[i];
-        let mut t = [DVec3::ZERO; 4];
-        let mut m = [DVec3::ZERO; 4];
-        for k in 0..n {
-            let e = q[(k + 1) % n] - q[k];
-            let l = e.length();
-            t[k] = if l > 0.0 { e / l } else { DVec3::ZERO };
-            m[k] = t[k].cross(normal);
-        }
-        let mut gp = [DVec3::ZERO; 6];
-        let mut gw = [0.0; 6];
-        let mut ng = 0;
+        let mut k = KPanel::build(
+            &p[..n],
+            normal,
+            q,
+            panel.centroid,
+            panel.area,
+            panel.diameter,
+        );
         for tri in 1..n - 1 {
             let (a, b, c) = (q[0], q[tri], q[tri + 1]);
             let at = 0.5 * (b - a).cross(c - a).dot(normal).abs();
@@ -136,33 +133,32 @@ impl KPanel {
                 (1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0),
                 (1.0 / 6.0, 1.0 / 6.0, 2.0 / 3.0),
             ] {
-                gp[ng] = a * l1 + b * l2 + c * l3;
-                gw[ng] = at / 3.0;
-                ng += 1;
+                k.gp[k.ng] = a * l1 + b * l2 + c * l3;
+                k.gw[k.ng] = at / 3.0;
+                k.ng += 1;
             }
         }
-        KPanel {
-            q,
-            p,
-            n,
-            normal,
-            centroid: panel.centroid,
-            area: panel.area,
-            diameter: panel.diameter,
-            t,
-            m,
-            gp,
-            gw,
-            ng,
-        }
+        k
     }
 
     /// A panel from its 3 or 4 vertices (not part of a mesh), with the same geometry as
     /// [`KPanel::new`] would give for a mesh panel of these points. Only for the exact
     /// integrals: the Gauss points of the far-field rule are not prepared.
     pub fn from_points(pts: &[DVec3]) -> KPanel {
-        let n = pts.len();
         let (normal, q, area, centroid, diameter) = crate::mesh::polygon_geometry(pts);
+        KPanel::build(pts, normal, q, centroid, area, diameter)
+    }
+
+    /// The panel with its edge directions and in-plane edge normals, without Gauss points.
+    fn build(
+        pts: &[DVec3],
+        normal: DVec3,
+        q: [DVec3; 4],
+        centroid: DVec3,
+        area: f64,
+        diameter: f64,
+    ) -> KPanel {
+        let n = pts.len();
         let mut p = [DVec3::ZERO; 4];
         p[..n].copy_from_slice(pts);
         let mut t = [DVec3::ZERO; 4];

@@ -433,6 +433,17 @@ impl Mesh {
         edges
     }
 
+    /// The panels using each vertex, in panel order.
+    pub fn vertex_panels(&self) -> Vec<Vec<usize>> {
+        let mut by_vertex: Vec<Vec<usize>> = vec![Vec::new(); self.vertices.len()];
+        for (k, p) in self.panels.iter().enumerate() {
+            for &v in p.node_slice() {
+                by_vertex[v].push(k);
+            }
+        }
+        by_vertex
+    }
+
     /// Topology and geometry checks (see [`MeshReport`]).
     pub fn check(&self) -> MeshReport {
         // Undirected edge -> list of (panel, true if the panel runs it as (lo, hi)).
