@@ -55,7 +55,7 @@ use crate::added_mass::AddedMass;
 use crate::axisym::numerics::gauss_legendre;
 use crate::mesh::Mesh;
 use crate::open_shell::{free_edges, generalised_normal, validate_sheet, OpenShellError};
-use crate::solve::lu_solve;
+use crate::solve::spd_solve;
 
 mod facet;
 
@@ -1098,7 +1098,8 @@ pub fn solve_galerkin(
             a[i * nd + i] = 1.0;
         }
     }
-    let x = lu_solve(a, nd, &b)?;
+    // A is symmetric positive definite (module docs): Cholesky.
+    let x = spd_solve(a, nd, &b)?;
     let solve_time_s = t1.elapsed().as_secs_f64();
     let t2 = std::time::Instant::now();
     let (faceting, faceting_flat_energy) = facet::faceting_change(

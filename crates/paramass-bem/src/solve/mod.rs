@@ -135,6 +135,28 @@ pub fn lu_solve(a: Vec<f64>, n: usize, b: &Mat<f64>) -> Result<Mat<f64>, SolveEr
     DenseLu::factor(a, n).solve(b)
 }
 
+/// Solves `A X = B` for a symmetric positive definite row-major `n x n` matrix `a` by the
+/// Cholesky factorisation `A = L L^T` (faer; `n^3 / 3` flops, half of LU's). Only the lower
+/// triangle is read. When the factorisation breaks down (the matrix is not numerically positive
+/// definite) it falls back to [`lu_solve`] on the same matrix.
+///
+/// # Errors
+/// [`SolveError::Singular`] for a non-finite solution.
+pub fn spd_solve(a: Vec<f64>, n: usize, b: &Mat<f64>) -> Result<Mat<f64>, SolveError> {
+    let llt = MatRef::from_row_major_slice(&a, n, n).llt(faer::Side::Lower);
+    match llt {
+        Ok(f) => {
+            drop(a);
+            let x = f.solve(b);
+            if (0..x.ncols()).any(|j| x.col_as_slice(j).iter().any(|v| !v.is_finite())) {
+                return Err(SolveError::Singular);
+            }
+            Ok(x)
+        }
+        Err(_) => lu_solve(a, n, b),
+    }
+}
+
 /// A dense LU factorisation with partial pivoting (faer), kept for several right-hand sides.
 pub struct DenseLu(faer::linalg::solvers::PartialPivLu<f64>);
 
@@ -433,6 +455,37 @@ mod tests {
             ((i + 1) * (j + 2)) as f64 % 5.0 - 2.0 + j as f64
         });
         (a, b)
+    }
+
+    /// The residual `max |A X - B|` of a row-major system.
+    fn residual(a: &[f64], n: usize, x: &Mat<f64>, b: &Mat<f64>) -> f64 {
+        let mut r: f64 = 0.0;
+        for j in 0..b.ncols() {
+            for i in 0..n {
+                let s: f64 = (0..n).map(|k| a[i * n + k] * x[(k, j)]).sum();
+                r = r.max((s - b[(i, j)]).abs());
+            }
+        }
+        r
+    }
+
+    #[test]
+    fn spd_solve_solves_spd_and_falls_back_on_indefinite() {
+        let n = 60;
+        // The 1D Laplacian (SPD, condition ~n^2) and its negative (not positive definite).
+        let lap: Vec<f64> = (0..n * n)
+            .map(|k: usize| match (k / n).abs_diff(k % n) {
+                0 => 2.0,
+                1 => -1.0,
+                _ => 0.0,
+            })
+            .collect();
+        let (_, b) = test_system(n);
+        let x = spd_solve(lap.clone(), n, &b).unwrap();
+        assert!(residual(&lap, n, &x, &b) < 1e-10);
+        let neg: Vec<f64> = lap.iter().map(|v| -v).collect();
+        let x = spd_solve(neg.clone(), n, &b).unwrap();
+        assert!(residual(&neg, n, &x, &b) < 1e-10);
     }
 
     #[test]
