@@ -47,6 +47,20 @@ impl MatrixCheck {
     }
 }
 
+/// Per-point mode data (potentials, normal velocities, densities of the six rigid-body modes)
+/// about `P = O + r` from the same data about `O`: a unit rotation about `P` is the same
+/// rotation about `O` plus the translation `omega x (O - P)`, so the rotational columns gain
+/// `(e_k x (-r)) . t`, `t` the translational ones (the data are linear in the mode). Exact.
+pub fn transfer_modes(data: &mut [[f64; 6]], r: DVec3) {
+    let basis = [DVec3::X, DVec3::Y, DVec3::Z];
+    for v in data.iter_mut() {
+        let t = DVec3::new(v[0], v[1], v[2]);
+        for k in 0..3 {
+            v[3 + k] += (basis[k].cross(-r)).dot(t);
+        }
+    }
+}
+
 /// `[r]x`, the matrix with `[r]x v = r x v`.
 fn skew(r: DVec3) -> [[f64; 3]; 3] {
     [[0.0, -r.z, r.y], [r.z, 0.0, -r.x], [-r.y, r.x, 0.0]]

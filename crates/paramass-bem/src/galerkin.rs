@@ -57,7 +57,10 @@ use crate::mesh::Mesh;
 use crate::open_shell::{free_edges, generalised_normal, validate_sheet, OpenShellError};
 use crate::solve::spd_solve;
 
+mod cyclic;
 mod facet;
+
+pub use cyclic::{memory_estimate_cyclic, solve_galerkin_cyclic};
 
 /// The discrete space of the doublet density.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -870,7 +873,10 @@ fn segment_distance(p: DVec3, a: DVec3, b: DVec3) -> f64 {
 
 /// Splits the panels into triangles (a quadrilateral along its shorter diagonal) and sets up
 /// the basis data. Returns the triangles and the number of unknowns.
-fn build(mesh: &Mesh, basis: Basis) -> (Vec<Tri>, usize, usize) {
+///
+/// `diagonal[p]`, when given, chooses the diagonal of quadrilateral `p` instead (`0`: corners
+/// 0-2, `1`: corners 1-3), so that a symmetric mesh can be split symmetrically.
+fn build(mesh: &Mesh, basis: Basis, diagonal: Option<&[u8]>) -> (Vec<Tri>, usize, usize) {
     let free = free_edges(mesh);
     let nv = mesh.vertices.len();
     let mut on_edge = vec![false; nv];
@@ -920,9 +926,15 @@ fn build(mesh: &Mesh, basis: Basis) -> (Vec<Tri>, usize, usize) {
         let parts: Vec<[usize; 3]> = if v.len() == 3 {
             vec![[v[0], v[1], v[2]]]
         } else {
-            let d02 = (mesh.vertices[v[0]] - mesh.vertices[v[2]]).length();
-            let d13 = (mesh.vertices[v[1]] - mesh.vertices[v[3]]).length();
-            if d02 <= d13 {
+            let along_02 = match diagonal {
+                Some(d) => d[pi] == 0,
+                None => {
+                    let d02 = (mesh.vertices[v[0]] - mesh.vertices[v[2]]).length();
+                    let d13 = (mesh.vertices[v[1]] - mesh.vertices[v[3]]).length();
+                    d02 <= d13
+                }
+            };
+            if along_02 {
                 vec![[v[0], v[1], v[2]], [v[0], v[2], v[3]]]
             } else {
                 vec![[v[0], v[1], v[3]], [v[1], v[2], v[3]]]
@@ -979,72 +991,33 @@ pub fn solve_galerkin(
     opts: &GalerkinOptions,
     memory_limit: Option<u64>,
 ) -> Result<GalerkinSolution, OpenShellError> {
-    let report = validate_sheet(mesh, rho, reference_point)?;
-    let basis = opts.basis;
-    let q = opts.quadrature;
-    let (tris, nd, nfree) = build(mesh, basis);
-    if nfree == 0 {
-        return Err(OpenShellError::Invalid(
-            "the Galerkin sheet needs an open mesh (no free edge found)".into(),
-        ));
-    }
-    if nd == 0 {
-        return Err(OpenShellError::Invalid(
-            "the sheet has no interior vertex: refine the mesh".into(),
-        ));
-    }
-    let needed = memory_estimate(nd, tris.len());
+    let prep = Prepared::new(mesh, rho, reference_point, opts, None)?;
+    let (nd, nt) = (prep.nd, prep.tris.len());
+    let needed = memory_estimate(nd, nt);
     crate::solve::check_memory(
         &format!("the {nd} x {nd} Galerkin open-shell system"),
         needed,
         memory_limit,
     )?;
     let t0 = std::time::Instant::now();
-    let far: Vec<Vec<QPoint>> = tris
-        .par_iter()
-        .map(|t| t.rule(q.far, basis, false, q.edge_extra))
-        .collect();
-    let outer: Vec<Vec<QPoint>> = tris
-        .par_iter()
-        .map(|t| {
-            if t.touches_edge(basis) {
-                t.rule(q.near_outer, basis, true, 0)
-            } else {
-                t.rule(q.near_outer_plain, basis, false, 0)
-            }
-        })
-        .collect();
-    let inner_rule = (
-        Gauss::new(q.near_inner_plain, false),
-        Gauss::new(q.near_inner, true),
-    );
-    let nt = tris.len();
-
+    let tris = &prep.tris;
     let mut a = vec![0.0; nd * nd];
     let chunk = 64;
-    let inv4pi = 1.0 / (4.0 * PI);
     for c0 in (0..nt).step_by(chunk) {
         let c1 = (c0 + chunk).min(nt);
         let rows: Vec<Vec<[f64; 3]>> = (c0..c1)
             .into_par_iter()
             .map(|i| {
-                let ti = &tris[i];
                 let mut row = vec![[0.0; 3]; nd];
                 for (j, tj) in tris.iter().enumerate().skip(i) {
-                    let dist = (ti.centroid - tj.centroid).length();
-                    let size = ti.diam.max(tj.diam);
-                    let blk = if dist < q.near_ratio * size {
-                        near_block(&outer[i], tj, &inner_rule, basis)
-                    } else {
-                        far_block(&far[i], &far[j])
-                    };
+                    let blk = prep.block(i, j);
                     let half = if j == i { 0.5 } else { 1.0 };
                     for (l, &jd) in tj.dof.iter().enumerate() {
                         if jd == usize::MAX {
                             continue;
                         }
                         for (k, b) in blk.iter().enumerate() {
-                            row[jd][k] += b[l] * inv4pi * half;
+                            row[jd][k] += b[l] * half;
                         }
                     }
                 }
@@ -1073,22 +1046,7 @@ pub fn solve_galerkin(
             a[j * nd + i] = s;
         }
     }
-    // Right-hand sides b_j = -<g_j, basis> and the test functions' moments.
-    let mut b = Mat::<f64>::zeros(nd, 6);
-    for (t, pts) in tris.iter().zip(&outer) {
-        for p in pts {
-            let g = generalised_normal(p.x, t.n, reference_point);
-            for k in 0..3 {
-                let id = t.dof[k];
-                if id == usize::MAX {
-                    continue;
-                }
-                for (m, gm) in g.iter().enumerate() {
-                    b[(id, m)] -= gm * p.val[k];
-                }
-            }
-        }
-    }
+    let b = prep.load(reference_point);
     let assembly_time_s = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
     // Unknowns whose basis function vanishes identically (free-edge vertices of triangles
@@ -1102,82 +1060,223 @@ pub fn solve_galerkin(
     let x = spd_solve(a, nd, &b)?;
     let solve_time_s = t1.elapsed().as_secs_f64();
     let t2 = std::time::Instant::now();
-    let (faceting, faceting_flat_energy) = facet::faceting_change(
-        &tris,
+    let (faceting, flat) = facet::faceting_change(
+        tris,
         mesh.vertices.len(),
         &x,
-        &q,
-        basis,
+        &prep.quadrature,
+        prep.basis,
         rho,
         reference_point,
+        None,
     );
     let faceting_time_s = t2.elapsed().as_secs_f64();
-    let mut m = [[0.0; 6]; 6];
-    let rim = if basis == Basis::EdgeWeighted && opts.rim_correction {
-        rim_correction(mesh, &tris, &dofs_of_vertices(mesh, &tris), &x, rho)
-    } else {
-        RimCorrection::default()
-    };
-    for (r, row) in m.iter_mut().enumerate() {
-        for (c, v) in row.iter_mut().enumerate() {
-            let mut s = 0.0;
-            for i in 0..nd {
-                s += b[(i, r)] * x[(i, c)];
-            }
-            *v = rho * s
-                + rim.matrix[r][c]
-                + if opts.faceting_correction {
-                    faceting[r][c]
-                } else {
-                    0.0
-                };
+    Ok(prep.finish(
+        mesh,
+        &b,
+        &x,
+        rho,
+        reference_point,
+        opts,
+        (faceting, flat),
+        [assembly_time_s, solve_time_s, faceting_time_s],
+        needed,
+    ))
+}
+
+/// The triangles, unknowns and quadrature rules of a sheet, shared by the dense
+/// ([`solve_galerkin`]) and the cyclic ([`solve_galerkin_cyclic`]) assembly.
+struct Prepared {
+    tris: Vec<Tri>,
+    /// Unknowns (one per used vertex with the weighted basis).
+    nd: usize,
+    /// Far rule and near outer rule of each triangle.
+    far: Vec<Vec<QPoint>>,
+    outer: Vec<Vec<QPoint>>,
+    inner_rule: (Gauss, Gauss),
+    quadrature: Quadrature,
+    basis: Basis,
+    free_edges: usize,
+}
+
+impl Prepared {
+    /// Validates the sheet, splits it into triangles (quadrilaterals along `diagonal`, see
+    /// [`build`]) and sets up the quadrature.
+    fn new(
+        mesh: &Mesh,
+        rho: f64,
+        reference_point: DVec3,
+        opts: &GalerkinOptions,
+        diagonal: Option<&[u8]>,
+    ) -> Result<Prepared, OpenShellError> {
+        let report = validate_sheet(mesh, rho, reference_point)?;
+        let basis = opts.basis;
+        let q = opts.quadrature;
+        let (tris, nd, nfree) = build(mesh, basis, diagonal);
+        if nfree == 0 {
+            return Err(OpenShellError::Invalid(
+                "the Galerkin sheet needs an open mesh (no free edge found)".into(),
+            ));
         }
+        if nd == 0 {
+            return Err(OpenShellError::Invalid(
+                "the sheet has no interior vertex: refine the mesh".into(),
+            ));
+        }
+        let far = tris
+            .par_iter()
+            .map(|t| t.rule(q.far, basis, false, q.edge_extra))
+            .collect();
+        let outer = tris
+            .par_iter()
+            .map(|t| {
+                if t.touches_edge(basis) {
+                    t.rule(q.near_outer, basis, true, 0)
+                } else {
+                    t.rule(q.near_outer_plain, basis, false, 0)
+                }
+            })
+            .collect();
+        Ok(Prepared {
+            tris,
+            nd,
+            far,
+            outer,
+            inner_rule: (
+                Gauss::new(q.near_inner_plain, false),
+                Gauss::new(q.near_inner, true),
+            ),
+            quadrature: q,
+            basis,
+            free_edges: report.free_edges,
+        })
     }
-    // Density at the input panels' centroids (area-weighted over their triangles).
-    let mut doublet = vec![[0.0; 6]; mesh.len()];
-    let mut wsum = vec![0.0; mesh.len()];
-    for t in &tris {
-        let l = [1.0 / 3.0; 3];
-        let (w, _) = t.weight(l, basis);
-        for mode in 0..6 {
-            let mut p = 0.0;
-            for k in 0..3 {
-                if t.dof[k] != usize::MAX {
-                    p += x[(t.dof[k], mode)] / 3.0;
+
+    /// `1/(4 pi) int_Ti int_Tj curl_k(x) . curl_l(y) / |x - y|`, `k` on triangle `i` and `l`
+    /// on triangle `j`: the singular inner rule for near pairs, product rules for the others.
+    #[inline]
+    fn block(&self, i: usize, j: usize) -> [[f64; 3]; 3] {
+        let (ti, tj) = (&self.tris[i], &self.tris[j]);
+        let dist = (ti.centroid - tj.centroid).length();
+        let size = ti.diam.max(tj.diam);
+        let mut blk = if dist < self.quadrature.near_ratio * size {
+            near_block(&self.outer[i], tj, &self.inner_rule, self.basis)
+        } else {
+            far_block(&self.far[i], &self.far[j])
+        };
+        let inv4pi = 1.0 / (4.0 * PI);
+        for row in &mut blk {
+            for v in row {
+                *v *= inv4pi;
+            }
+        }
+        blk
+    }
+
+    /// Right-hand sides `b_j = -<g_j, basis>` of the six modes (unknowns x 6).
+    fn load(&self, reference_point: DVec3) -> Mat<f64> {
+        let mut b = Mat::<f64>::zeros(self.nd, 6);
+        for (t, pts) in self.tris.iter().zip(&self.outer) {
+            for p in pts {
+                let g = generalised_normal(p.x, t.n, reference_point);
+                for k in 0..3 {
+                    let id = t.dof[k];
+                    if id == usize::MAX {
+                        continue;
+                    }
+                    for (m, gm) in g.iter().enumerate() {
+                        b[(id, m)] -= gm * p.val[k];
+                    }
                 }
             }
-            doublet[t.panel][mode] += t.area * w * p;
         }
-        wsum[t.panel] += t.area;
+        b
     }
-    for (dv, ws) in doublet.iter_mut().zip(&wsum) {
-        if *ws > 0.0 {
-            for v in dv.iter_mut() {
-                *v /= ws;
+
+    /// The solution from the solved coefficients `x` (unknowns x 6) of the loads `b`, the
+    /// faceting change and flat energy (6 x 6, about `reference_point`), the wall times
+    /// (assembly, solve, faceting) and the memory estimate.
+    #[allow(clippy::too_many_arguments)]
+    fn finish(
+        &self,
+        mesh: &Mesh,
+        b: &Mat<f64>,
+        x: &Mat<f64>,
+        rho: f64,
+        reference_point: DVec3,
+        opts: &GalerkinOptions,
+        (faceting, flat): ([[f64; 6]; 6], [[f64; 6]; 6]),
+        [assembly_time_s, solve_time_s, faceting_time_s]: [f64; 3],
+        memory_bytes: u64,
+    ) -> GalerkinSolution {
+        let (tris, nd, basis) = (&self.tris, self.nd, self.basis);
+        let mut m = [[0.0; 6]; 6];
+        let rim = if basis == Basis::EdgeWeighted && opts.rim_correction {
+            rim_correction(mesh, tris, &dofs_of_vertices(mesh, tris), x, rho)
+        } else {
+            RimCorrection::default()
+        };
+        for (r, row) in m.iter_mut().enumerate() {
+            for (c, v) in row.iter_mut().enumerate() {
+                let mut s = 0.0;
+                for i in 0..nd {
+                    s += b[(i, r)] * x[(i, c)];
+                }
+                *v = rho * s
+                    + rim.matrix[r][c]
+                    + if opts.faceting_correction {
+                        faceting[r][c]
+                    } else {
+                        0.0
+                    };
             }
         }
+        // Density at the input panels' centroids (area-weighted over their triangles).
+        let mut doublet = vec![[0.0; 6]; mesh.len()];
+        let mut wsum = vec![0.0; mesh.len()];
+        for t in tris {
+            let l = [1.0 / 3.0; 3];
+            let (w, _) = t.weight(l, basis);
+            for mode in 0..6 {
+                let mut p = 0.0;
+                for k in 0..3 {
+                    if t.dof[k] != usize::MAX {
+                        p += x[(t.dof[k], mode)] / 3.0;
+                    }
+                }
+                doublet[t.panel][mode] += t.area * w * p;
+            }
+            wsum[t.panel] += t.area;
+        }
+        for (dv, ws) in doublet.iter_mut().zip(&wsum) {
+            if *ws > 0.0 {
+                for v in dv.iter_mut() {
+                    *v /= ws;
+                }
+            }
+        }
+        let normal_velocity = mesh
+            .panels
+            .iter()
+            .map(|p| generalised_normal(p.centroid, p.normal, reference_point))
+            .collect();
+        GalerkinSolution {
+            added_mass: AddedMass::from_matrix(m),
+            doublet,
+            normal_velocity,
+            unknowns: nd,
+            triangles: tris.len(),
+            rim,
+            faceting,
+            faceting_flat_energy: std::array::from_fn(|j| flat[j][j]),
+            measures: mesh_measures(tris, mesh),
+            free_edges: self.free_edges,
+            assembly_time_s,
+            solve_time_s,
+            faceting_time_s,
+            memory_bytes,
+        }
     }
-    let normal_velocity = mesh
-        .panels
-        .iter()
-        .map(|p| generalised_normal(p.centroid, p.normal, reference_point))
-        .collect();
-    Ok(GalerkinSolution {
-        added_mass: AddedMass::from_matrix(m),
-        doublet,
-        normal_velocity,
-        unknowns: nd,
-        triangles: nt,
-        rim,
-        faceting,
-        faceting_flat_energy,
-        measures: mesh_measures(&tris, mesh),
-        free_edges: report.free_edges,
-        assembly_time_s,
-        solve_time_s,
-        faceting_time_s,
-        memory_bytes: needed,
-    })
 }
 
 #[cfg(test)]

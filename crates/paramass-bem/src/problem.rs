@@ -353,19 +353,6 @@ pub fn solve(body: &Body, opts: &SolveOptions) -> Result<Solution, BemError> {
     Ok(sol)
 }
 
-/// `phi_P = T-transfer of the per-panel mode data from O to P = O + r`: a unit rotation about
-/// `P` is the same rotation about `O` plus the translation `omega x (O - P)`, so the rotational
-/// columns gain `sum_j (e_k x (-r))_j` times the translational ones (linear in the data).
-fn transfer_modes(data: &mut [[f64; 6]], r: DVec3) {
-    let basis = [DVec3::X, DVec3::Y, DVec3::Z];
-    for v in data.iter_mut() {
-        let t = DVec3::new(v[0], v[1], v[2]);
-        for k in 0..3 {
-            v[3 + k] += (basis[k].cross(-r)).dot(t);
-        }
-    }
-}
-
 fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
     if mesh.is_empty() {
         return Err(MeshError::Empty.into());
@@ -765,10 +752,10 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
     // About the reference point: exact rigid-body transfer of the matrix and of the fields.
     sol.added_mass = sol.added_mass.transfer(r);
     if let Some(f) = &mut sol.fields {
-        transfer_modes(&mut f.normal_velocity, r);
-        transfer_modes(&mut f.unknown, r);
+        crate::added_mass::transfer_modes(&mut f.normal_velocity, r);
+        crate::added_mass::transfer_modes(&mut f.unknown, r);
         if let Some(q) = &mut f.source_strength {
-            transfer_modes(q, r);
+            crate::added_mass::transfer_modes(q, r);
         }
     }
     // Mirror planes: detected and reported, not used by the solve. A quadrilateral mesh

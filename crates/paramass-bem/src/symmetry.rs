@@ -89,14 +89,14 @@ pub struct SectorOrdering {
 }
 
 /// Rotation by `angle` about the unit axis `u` (Rodrigues' formula).
-fn rotate(v: DVec3, u: DVec3, angle: f64) -> DVec3 {
+pub(crate) fn rotate(v: DVec3, u: DVec3, angle: f64) -> DVec3 {
     let (s, c) = angle.sin_cos();
     v * c + u.cross(v) * s + u * (u.dot(v) * (1.0 - c))
 }
 
 /// The nearest of `points` within `cell` of `p` among those stored in `grid` (cells of side
 /// `cell`), if any.
-fn nearest(grid: &PointGrid, cell: f64, points: &[DVec3], p: DVec3) -> Option<usize> {
+pub(crate) fn nearest(grid: &PointGrid, cell: f64, points: &[DVec3], p: DVec3) -> Option<usize> {
     let mut best: Option<(usize, f64)> = None;
     for i in grid.near(p) {
         let d = points[i].distance(p);

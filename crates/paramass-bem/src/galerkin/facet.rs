@@ -164,7 +164,13 @@ fn vertex_normals(nv: usize, tris: &[Tri]) -> Vec<DVec3> {
 }
 
 /// The first-order change of the 6x6 matrix from the flat triangles to the curved surface
-/// through the vertices (module docs), for the solved coefficients `x` (unknowns x 6).
+/// through the vertices (module docs), for the solved coefficients `x` (unknowns x 6), and the
+/// flat-geometry energy `rho E` (6 x 6) by the same quadrature.
+///
+/// `rows`: `None` sums every pair of triangles (each unordered pair once, doubled); `Some(r)`
+/// sums only the ordered pairs whose first triangle is in `r` (one triangle of each orbit of a
+/// cyclic symmetry; the caller adds the rotated copies).
+#[allow(clippy::too_many_arguments)]
 pub(super) fn faceting_change(
     tris: &[Tri],
     nv: usize,
@@ -173,7 +179,8 @@ pub(super) fn faceting_change(
     basis: Basis,
     rho: f64,
     reference_point: DVec3,
-) -> ([[f64; 6]; 6], [f64; 6]) {
+    rows: Option<&[usize]>,
+) -> ([[f64; 6]; 6], [[f64; 6]; 6]) {
     let normals = vertex_normals(nv, tris);
     let curved: Vec<Curved> = tris
         .iter()
@@ -190,7 +197,7 @@ pub(super) fn faceting_change(
         .iter()
         .all(|c| c.lift.iter().all(|d| d.length_squared() == 0.0))
     {
-        return ([[0.0; 6]; 6], [0.0; 6]);
+        return ([[0.0; 6]; 6], [[0.0; 6]; 6]);
     }
     let coef: Vec<[[f64; 6]; 3]> = tris.iter().map(|t| coeffs(t, x)).collect();
     // Points of each triangle (the assembly's far rule) and the load term.
@@ -255,9 +262,19 @@ pub(super) fn faceting_change(
     }
     let inner = Gauss::new(q.near_inner_plain, false);
     let inner_edge = Gauss::new(q.near_inner_plain + 2, true);
-    let de: [[f64; 6]; 12] = (0..tris.len())
-        .into_par_iter()
-        .map(|i| {
+    let all: Vec<usize>;
+    let (row_list, upper) = match rows {
+        Some(r) => (r, false),
+        None => {
+            all = (0..tris.len()).collect();
+            (&all[..], true)
+        }
+    };
+    // Pairs not sharing a vertex: with `upper` only j > i, counted twice (the sum is symmetric).
+    let twice = if upper { 2.0 } else { 1.0 };
+    let de: [[f64; 6]; 12] = row_list
+        .par_iter()
+        .map(|&i| {
             let ti = &tris[i];
             let mut adj: Vec<usize> = ti.vid.iter().flat_map(|&v| vt[v].iter().copied()).collect();
             adj.sort_unstable();
@@ -281,7 +298,7 @@ pub(super) fn faceting_change(
             let mut vf_far = [DVec3::ZERO; 6];
             let mut vc_far = [DVec3::ZERO; 6];
             let ci = &total[i];
-            for j in i + 1..tris.len() {
+            for j in (if upper { i + 1 } else { 0 })..tris.len() {
                 if adj.binary_search(&j).is_ok() {
                     continue;
                 }
@@ -299,8 +316,8 @@ pub(super) fn faceting_change(
                                 vc[m] += r.cc[m] * kc;
                             }
                         }
-                        add_products(&mut e, &p.cf, &vf, -2.0);
-                        add_products(&mut e, &p.cc, &vc, 2.0);
+                        add_products(&mut e, &p.cf, &vf, -twice);
+                        add_products(&mut e, &p.cc, &vc, twice);
                     }
                 } else {
                     let cj = &total[j];
@@ -311,8 +328,8 @@ pub(super) fn faceting_change(
                     }
                 }
             }
-            add_products(&mut e, &ci.cf, &vf_far, -2.0);
-            add_products(&mut e, &ci.cc, &vc_far, 2.0);
+            add_products(&mut e, &ci.cf, &vf_far, -twice);
+            add_products(&mut e, &ci.cc, &vc_far, twice);
             e
         })
         .reduce(
@@ -327,7 +344,8 @@ pub(super) fn faceting_change(
             },
         );
     let mut db = [[0.0; 6]; 6];
-    for (_, d) in &per_tri {
+    for &i in row_list {
+        let d = &per_tri[i].1;
         for j in 0..6 {
             for k in 0..6 {
                 db[j][k] += d[j][k];
@@ -342,7 +360,7 @@ pub(super) fn faceting_change(
                 rho * (db[j][k] + db[k][j] - ee)
             })
         }),
-        std::array::from_fn(|j| rho * de[6 + j][j] * inv4pi),
+        std::array::from_fn(|j| std::array::from_fn(|k| rho * de[6 + j][k] * inv4pi)),
     )
 }
 
