@@ -202,7 +202,8 @@ pub struct Solution {
     pub density: f64,
     /// Formulation used.
     pub method: Method,
-    /// Linear solver: `"lu"`, `"gmres"`, `"circulant-lu"`.
+    /// Linear solver: `"lu"`, `"gmres"`, `"circulant-lu"` (constant doublets), `"cholesky"`
+    /// (Galerkin sheet), `"circulant-galerkin"` (Galerkin sheet in harmonics).
     pub solver: &'static str,
     /// GMRES iterations (0 otherwise).
     pub iterations: usize,
@@ -250,15 +251,6 @@ impl From<OpenShellError> for BemError {
 /// Relative (to the bounding-box diagonal) tolerance of the automatic symmetry detection: a
 /// mesh stored in single precision (STL) is symmetric to about `1e-7` of its size.
 pub const DETECT_TOLERANCE: f64 = 1e-5;
-
-/// A mesh with a detected cyclic symmetry and more vertices than this goes to the circulant
-/// constant-doublet solver instead of the dense Galerkin sheet.
-pub const GALERKIN_MAX_SYMMETRIC_UNKNOWNS: usize = 4000;
-
-/// A detected-symmetric sheet with a graded free edge ([`DOUBLET_EDGE_GRADING`]) is solved by
-/// the Galerkin sheet up to this many vertices (about 25 s and 0.6 GB at the limit on this
-/// 2-core machine), instead of the circulant constant doublets.
-pub const GALERKIN_MAX_GRADED_UNKNOWNS: usize = 8000;
 
 /// Above this free-edge grading ([`open_shell::edge_row_grading`]) the constant-doublet path
 /// warns: its quarter-panel inset assumes uniform edge panels (uniform polar meshes give about
@@ -441,49 +433,53 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
         }
         SymmetryChoice::Auto => None,
     };
-    // The Galerkin sheet for open meshes, unless a cyclic symmetry was given, or was detected
-    // on a mesh whose Galerkin system would be large (the circulant constant-doublet solver is
-    // then orders of magnitude faster), or constant doublets were asked for. A detected
-    // symmetric mesh with a graded free edge, which the constant doublets' inset does not suit
-    // (1.4-8 % off), stays on the Galerkin sheet up to GALERKIN_MAX_GRADED_UNKNOWNS vertices
-    // when its memory fits.
+    // The Galerkin sheet for open meshes (in harmonics when a cyclic symmetry was given or
+    // detected), unless constant doublets were asked for.
     let nv = mesh.vertices.len();
-    let graded_to_galerkin = sym.is_some()
-        && matches!(opts.symmetry, SymmetryChoice::Auto)
-        && nv > GALERKIN_MAX_SYMMETRIC_UNKNOWNS
-        && nv <= GALERKIN_MAX_GRADED_UNKNOWNS
-        && {
-            let grading = open_shell::edge_row_grading(&local);
-            let fits = galerkin::memory_estimate(nv, 2 * n)
-                <= opts
-                    .memory_limit
-                    .unwrap_or_else(|| solve::memory_budget().bytes);
-            if grading > DOUBLET_EDGE_GRADING && fits {
-                warnings.push(format!(
-                    "cyclic symmetry detected, but neighbouring panel widths at the free edge differ by {grading:.1}x, which the circulant constant doublets do not suit: solved by the Galerkin sheet instead (slower, with its error estimate)"
-                ));
-                true
-            } else {
-                false
-            }
-        };
-    let method = if method == Method::OpenDoublet
+    let mut method = if method == Method::OpenDoublet
         && !closed
         && opts.formulation != FormulationChoice::OpenConstant
-        && match (&sym, opts.symmetry) {
-            (None, _) => true,
-            (Some(_), SymmetryChoice::Cyclic(_)) => false,
-            (Some(_), _) => nv <= GALERKIN_MAX_SYMMETRIC_UNKNOWNS || graded_to_galerkin,
-        } {
+    {
         Method::OpenGalerkin
     } else {
         method
     };
-    let mut sym = if method == Method::OpenGalerkin {
-        None
-    } else {
-        sym
-    };
+    let mut sym = sym;
+    let mut cyclic_galerkin = None;
+    if let (Method::OpenGalerkin, Some(s)) = (method, sym) {
+        match galerkin::solve_galerkin_cyclic(
+            &local,
+            opts.density,
+            DVec3::ZERO,
+            &GalerkinOptions::default(),
+            &s,
+            opts.memory_limit,
+        ) {
+            Ok(g) => cyclic_galerkin = Some(g),
+            // The triangles do not follow the symmetry (or it was given wrongly): the dense
+            // Galerkin sheet when it fits, else the circulant constant doublets.
+            Err(OpenShellError::Invalid(why)) => {
+                let fits = galerkin::memory_estimate(nv, 2 * n)
+                    <= opts
+                        .memory_limit
+                        .unwrap_or_else(|| solve::memory_budget().bytes);
+                if fits {
+                    warnings.push(format!(
+                        "{}-fold cyclic symmetry found, but not usable by the Galerkin sheet ({why}): solved without it",
+                        s.order
+                    ));
+                    sym = None;
+                } else {
+                    warnings.push(format!(
+                        "{}-fold cyclic symmetry found, but not usable by the Galerkin sheet ({why}), whose dense system does not fit in memory: solved by the circulant constant doublets",
+                        s.order
+                    ));
+                    method = Method::OpenDoublet;
+                }
+            }
+            Err(e) => return Err(e.into()),
+        }
+    }
     // Constant doublets are biased low on triangles: a detected-symmetric triangulation whose
     // triangles pair into the quadrilaterals it was split from (an STL of a quad mesh, such as
     // `paramass canopy --stl`) is solved as those quadrilaterals, if the symmetry survives.
@@ -503,7 +499,9 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
         (Some(s), Method::OpenDoublet) => s.order,
         _ => 1,
     };
-    let need = if method == Method::OpenGalerkin {
+    let need = if let Some(g) = &cyclic_galerkin {
+        g.memory_bytes
+    } else if method == Method::OpenGalerkin {
         galerkin::memory_estimate(mesh.vertices.len(), 2 * n)
     } else {
         memory_plan(n, method, opts.solver, order)
@@ -620,13 +618,16 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
             }
         }
         Method::OpenGalerkin => {
-            let s = galerkin::solve_galerkin(
-                &local,
-                opts.density,
-                DVec3::ZERO,
-                &GalerkinOptions::default(),
-                opts.memory_limit,
-            )?;
+            let s = match cyclic_galerkin {
+                Some(g) => g,
+                None => galerkin::solve_galerkin(
+                    &local,
+                    opts.density,
+                    DVec3::ZERO,
+                    &GalerkinOptions::default(),
+                    opts.memory_limit,
+                )?,
+            };
             // The estimate about the reference point: the corrections moved there exactly.
             let about = |m: [[f64; 6]; 6]| AddedMass::from_matrix(m).transfer(r).m;
             let error_estimate = Some(galerkin::error_estimate(
@@ -639,9 +640,19 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                 reference_point: opts.reference_point,
                 density: opts.density,
                 method,
-                solver: "lu",
+                solver: if sym.is_some() {
+                    "circulant-galerkin"
+                } else {
+                    "cholesky"
+                },
                 iterations: 0,
-                symmetry: None,
+                symmetry: sym.map(|s| SymmetryUsed {
+                    kind: "cyclic",
+                    order: s.order,
+                    origin: (s.origin + centre).to_array(),
+                    axis: s.axis.normalize_or_zero().to_array(),
+                    detected: matches!(opts.symmetry, SymmetryChoice::Auto),
+                }),
                 mirror_planes: Vec::new(),
                 panels: n,
                 vertices: mesh.vertices.len(),
@@ -689,7 +700,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
             let grading = open_shell::edge_row_grading(solved);
             if grading > DOUBLET_EDGE_GRADING {
                 warnings.push(format!(
-                    "graded free edge on the constant-doublet path: neighbouring panel widths at the free edge differ by {grading:.1}x, while the quarter-panel inset assumes a uniform strip; such meshes were measured 1.4-8 % off (rim-clustered disks and caps, 4800-9000 panels), and this path gives no error estimate: use uniform panels at the free edge, or at most {GALERKIN_MAX_GRADED_UNKNOWNS} vertices (and the memory for them), which sends such a mesh to the Galerkin sheet"
+                    "graded free edge on the constant-doublet path: neighbouring panel widths at the free edge differ by {grading:.1}x, while the quarter-panel inset assumes a uniform strip; such meshes were measured 1.4-8 % off (rim-clustered disks and caps, 4800-9000 panels), and this path gives no error estimate: use uniform panels at the free edge, or the Galerkin sheet (the default)"
                 ));
             }
             if closed {

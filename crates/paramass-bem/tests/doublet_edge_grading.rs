@@ -1,15 +1,19 @@
 //! The constant-doublet (circulant) path names a graded free edge, whose quarter-panel inset
-//! assumes uniform edge panels: measured 1.4-8 % off on rim-clustered disks and caps.
+//! assumes uniform edge panels: measured 1.4-8 % off on rim-clustered disks and caps. By
+//! default such a symmetric mesh goes to the Galerkin sheet in harmonics, at any size.
 
 use paramass_bem::mesh::families::{sheet_mesh, Family, Sheet};
 use paramass_bem::open_shell::edge_row_grading;
-use paramass_bem::problem::{solve, Body, Solution, SolveOptions, DOUBLET_EDGE_GRADING};
+use paramass_bem::problem::{
+    solve, Body, FormulationChoice, Method, Solution, SolveOptions, DOUBLET_EDGE_GRADING,
+};
 use paramass_bem::Mesh;
 
-/// The mesh through the single entry point, default choices, density 1.
-fn solve_sheet(mesh: Mesh) -> Solution {
+/// The mesh through the single entry point, default choices but the formulation, density 1.
+fn solve_sheet(mesh: Mesh, formulation: FormulationChoice) -> Solution {
     let o = SolveOptions {
         density: 1.0,
+        formulation,
         ..Default::default()
     };
     solve(&Body::Mesh(mesh), &o).unwrap()
@@ -24,9 +28,9 @@ fn graded_free_edges_are_measured_and_warned_on_the_circulant_path() {
     println!("grading: uniform {gu:.3}, cosine {gc:.3}");
     assert!(gu < 1.2, "{gu}");
     assert!(gc > DOUBLET_EDGE_GRADING, "{gc}");
-    // A rim-clustered polar disk large enough (> 4000 vertices) for the circulant path.
+    // A rim-clustered polar disk on the circulant constant doublets (asked for).
     let big = sheet_mesh(disk, Family::QuadCosine, 9000, 11).unwrap();
-    let s = solve_sheet(big);
+    let s = solve_sheet(big, FormulationChoice::OpenConstant);
     let err = s.added_mass.m[0][0] / (8.0 / 3.0) - 1.0;
     println!("{:?} {:?}; lambda11 error {err:+.4}", s.method, s.warnings);
     assert!(s.symmetry.is_some(), "the circulant path was expected");
@@ -36,24 +40,22 @@ fn graded_free_edges_are_measured_and_warned_on_the_circulant_path() {
 }
 
 #[test]
-fn a_graded_symmetric_sheet_below_the_limit_goes_to_the_galerkin_sheet() {
-    // About 6000 vertices (above the 4000 of the symmetric Galerkin limit, below the 8000 of
-    // the graded one), cosine-clustered at the rim: the Galerkin sheet, with its estimate.
+fn a_large_graded_symmetric_sheet_goes_to_the_galerkin_sheet_in_harmonics() {
+    // About 9000 panels, cosine-clustered at the rim: by default the Galerkin sheet in the
+    // harmonics of the detected symmetry, with its estimate, instead of the constant doublets'
+    // +1.4 % above.
     let disk = Sheet::Disk { a: 1.0 };
-    let mesh = sheet_mesh(disk, Family::QuadCosine, 5000, 11).unwrap();
-    let nv = mesh.vertices.len();
-    let s = solve_sheet(mesh);
+    let mesh = sheet_mesh(disk, Family::QuadCosine, 9000, 11).unwrap();
+    let s = solve_sheet(mesh, FormulationChoice::Auto);
     let err = s.added_mass.m[0][0] / (8.0 / 3.0) - 1.0;
+    let err55 = s.added_mass.m[4][4] / (16.0 / 45.0) - 1.0;
     println!(
-        "{nv} vertices: {:?}, lambda11 error {err:+.5}, {:?}",
-        s.method, s.warnings
+        "{:?} {} {:?}: lambda11 error {err:+.5}, lambda55 {err55:+.5}, {:?}",
+        s.method, s.solver, s.symmetry, s.warnings
     );
-    assert!(nv > 4000 && nv <= 8000, "{nv}");
-    assert!(s.symmetry.is_none());
-    assert!(s
-        .warnings
-        .iter()
-        .any(|w| w.contains("solved by the Galerkin sheet instead")));
+    assert_eq!(s.method, Method::OpenGalerkin);
+    assert!(s.symmetry.is_some_and(|y| y.order >= 20), "{:?}", s.symmetry);
     let e = s.error_estimate.expect("the Galerkin estimate");
-    assert!(err.abs() < 2e-3 && err.abs() <= e[0], "{err} {}", e[0]);
+    assert!(err.abs() < 1e-3 && err.abs() <= e[0], "{err} {}", e[0]);
+    assert!(err55.abs() < 1e-3 && err55.abs() <= e[4], "{err55} {}", e[4]);
 }
