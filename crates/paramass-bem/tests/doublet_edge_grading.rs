@@ -54,8 +54,16 @@ fn a_large_graded_symmetric_sheet_goes_to_the_galerkin_sheet_in_harmonics() {
         s.method, s.solver, s.symmetry, s.warnings
     );
     assert_eq!(s.method, Method::OpenGalerkin);
-    assert!(s.symmetry.is_some_and(|y| y.order >= 20), "{:?}", s.symmetry);
+    assert!(
+        s.symmetry.is_some_and(|y| y.order >= 20),
+        "{:?}",
+        s.symmetry
+    );
     let e = s.error_estimate.expect("the Galerkin estimate");
     assert!(err.abs() < 1e-3 && err.abs() <= e[0], "{err} {}", e[0]);
-    assert!(err55.abs() < 1e-3 && err55.abs() <= e[4], "{err55} {}", e[4]);
+    assert!(
+        err55.abs() < 1e-3 && err55.abs() <= e[4],
+        "{err55} {}",
+        e[4]
+    );
 }

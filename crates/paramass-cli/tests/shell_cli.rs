@@ -67,8 +67,18 @@ fn disk_axisymmetric_and_3d_against_lamb() {
         "8",
         "--json",
     ]);
-    assert_eq!(v["formulation"], "open-doublet");
-    assert!((l(&v, 0, 0) / (8.0 / 3.0 * rho * a.powi(3)) - 1.0).abs() < 0.01);
+    // The generated 48-fold symmetric disk (768 panels) goes to the Galerkin sheet in
+    // harmonics: -0.018 % broadside, -0.020 % about a diameter, within its estimate.
+    assert_eq!(v["formulation"], "open-galerkin");
+    assert_eq!(v["solver"], "circulant-galerkin");
+    for (i, exact) in [
+        (0, 8.0 / 3.0 * rho * a.powi(3)),
+        (4, 16.0 / 45.0 * rho * a.powi(5)),
+    ] {
+        let err = (l(&v, i, i) / exact - 1.0).abs();
+        let est = v["error_estimate"][i].as_f64().unwrap();
+        assert!(err < 1e-3 && err <= est, "{i}: {err} {est}");
+    }
 }
 
 /// The hemispherical shell: lambda11 = (pi + 4/3) rho a^3 (spherical-bowl closed form).
