@@ -550,7 +550,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                     formulation::error_estimate(
                         &d.added_mass.transfer(r).m,
                         &about(c.discretisation),
-                        &about(c.faceting),
+                        c.gap_fraction,
                         &c.crease_fraction,
                         size,
                     )

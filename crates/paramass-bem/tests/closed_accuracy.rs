@@ -6,7 +6,10 @@
 
 use glam::DVec3;
 use paramass_bem::convergence::observed_order_scalar;
-use paramass_bem::formulation::{error_estimate, SURVEYED_MAX_TURN_DEG};
+use paramass_bem::formulation::{
+    error_estimate, ESTIMATE_CREASE_SHARE, ESTIMATE_DISCRETISATION_SHARE, ESTIMATE_FLOOR,
+    ESTIMATE_GAP_SHARE, SURVEYED_MAX_TURN_DEG,
+};
 use paramass_bem::mesh::families::ellipsoid_diagonal;
 use paramass_bem::mesh::generate::*;
 use paramass_bem::{solve_closed, Mesh, Options};
@@ -196,9 +199,52 @@ fn faceting_change_of_an_icosphere_is_its_volume_deficit() {
     // A box is flat between its edges: no faceting change.
     let b = box_mesh(DVec3::new(2.0, 1.0, 1.0), 8).unwrap();
     let cb = solve_closed(&b, &opts(true)).unwrap().corrections.unwrap();
-    assert!(cb.max_turn.0 < 1e-9 && cb.gap_volume.abs() < 1e-12);
+    assert!(cb.max_turn.0 < 1e-9 && cb.gap_volume.abs() < 1e-12 && cb.gap_fraction.abs() < 1e-12);
     let big = cb.uncorrected[0][0].abs();
     assert!(cb.faceting.iter().flatten().all(|x| x.abs() < 1e-12 * big));
+}
+
+#[test]
+fn unsigned_gap_of_a_torus_does_not_cancel() {
+    // A torus (R = 2, r = 1): along the ring the smooth surface lies inside the panels' edges
+    // on the inner half (measured 2026-12-16 at 48 x 24 quads: signed gap 0.558, unsigned 0.611,
+    // 9.7 % more), so the signed gap partly cancels; the unsigned one
+    // (formulation::Corrections::gap_fraction) does not. On a convex body the two are equal.
+    use paramass_bem::formulation::facet::faceting_change;
+    let (nu, nv) = (48, 24);
+    let tau = std::f64::consts::TAU;
+    let mut v = Vec::new();
+    for i in 0..nu {
+        for j in 0..nv {
+            let (u, w) = (tau * i as f64 / nu as f64, tau * j as f64 / nv as f64);
+            let rho = 2.0 + w.cos();
+            v.push(DVec3::new(rho * u.cos(), rho * u.sin(), w.sin()));
+        }
+    }
+    let id = |i: usize, j: usize| (i % nu) * nv + j % nv;
+    let mut faces: Vec<Vec<usize>> = Vec::new();
+    for i in 0..nu {
+        for j in 0..nv {
+            faces.push(vec![id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    let mut torus = Mesh::new(v.clone(), &faces).unwrap();
+    if torus.signed_volume() < 0.0 {
+        for f in &mut faces {
+            f.reverse();
+        }
+        torus = Mesh::new(v, &faces).unwrap();
+    }
+    let zero = |m: &Mesh| vec![[0.0; 6]; m.len()];
+    let t = faceting_change(&torus, &zero(&torus), 1.0, DVec3::ZERO);
+    println!(
+        "torus: gap {:.4e}, unsigned {:.4e}",
+        t.gap_volume, t.unsigned_gap_volume
+    );
+    assert!(t.gap_volume > 0.0 && t.unsigned_gap_volume > 1.05 * t.gap_volume);
+    let ico = icosphere(1.0, 8).unwrap();
+    let c = faceting_change(&ico, &zero(&ico), 1.0, DVec3::ZERO);
+    assert!((c.unsigned_gap_volume / c.gap_volume - 1.0).abs() < 1e-12);
 }
 
 struct Case {
@@ -227,13 +273,36 @@ fn survey(cases: &[Case]) -> (usize, usize, f64, Vec<String>) {
         let est = error_estimate(
             &s.added_mass.m,
             &k.discretisation,
-            &k.faceting,
+            k.gap_fraction,
             &k.crease_fraction,
             size,
         );
         for (i, e) in errors(&s.added_mass.m, c.axes) {
             total += 1;
             let t = e.abs();
+            // The per-case table: the estimate's terms (formulation::error_estimate).
+            let terms = [
+                ESTIMATE_FLOOR,
+                ESTIMATE_GAP_SHARE * k.gap_fraction,
+                ESTIMATE_DISCRETISATION_SHARE
+                    * (k.discretisation[i][i] / s.added_mass.m[i][i]).abs(),
+                ESTIMATE_CREASE_SHARE * k.crease_fraction[i],
+            ];
+            println!(
+                concat!(
+                    "{:<24} mode {}: true {:.3e}, estimate {:.3e} ({:.2}x) = floor {:.1e}",
+                    " + gap {:.3e} + discretisation {:.3e} + crease {:.1e}"
+                ),
+                c.name,
+                i,
+                t,
+                est[i],
+                est[i] / t,
+                terms[0],
+                terms[1],
+                terms[2],
+                terms[3]
+            );
             if est[i] >= t {
                 covered += 1;
             } else {
@@ -320,10 +389,12 @@ fn error_estimate_on_its_calibration_survey() {
     let (covered, total, over, warned) = survey(&cases);
     println!("calibration: {covered}/{total} covered, largest over-estimate {over:.2}x, warned {warned:?}");
     assert_eq!(warned, ["prolate4 ll 24x48", "prolate4 ll 32x64"]);
-    // Measured 2026-12-16: 100 of 103 covered (97.1 %); largest over-estimate 5.4x (lambda55
-    // of the 3:2:1 latitude-longitude ellipsoid at 1152 panels, 0.065 % true).
-    assert!(covered as f64 >= 0.95 * total as f64);
-    assert!(over < 5.5, "{over}");
+    // Measured 2026-12-16: 100 of 103 covered (97.1 %; the misses lambda66 of the 3:2:1
+    // ellipsoid at 1152, 1280 and 2048 panels); largest over-estimate 4.05x (lambda55 of the
+    // 3:2:1 latitude-longitude ellipsoid at 1152 panels, 0.065 % true). The requirement: at
+    // least 95 % covered, at most 5x over where the true error is above 0.05 %.
+    assert!(covered as f64 >= 0.95 * total as f64, "{covered}/{total}");
+    assert!(over <= 5.0, "{over}");
 }
 
 #[test]
@@ -367,12 +438,15 @@ fn error_estimate_on_meshes_not_used_to_choose_it() {
     ));
     let (covered, total, over, warned) = survey(&cases);
     println!("validation: {covered}/{total} covered, largest over-estimate {over:.2}x, warned {warned:?}");
-    // Measured 2026-12-16: 69 of 69 covered; largest over-estimate 4.4x. The 3:2:1 cube-sphere
-    // at 600 panels, whose thin ends meet at more than 30 degrees (treated as creases), is
-    // warned and left out.
+    // VALIDATION: meshes not used to choose the estimate's constants. Measured 2026-12-16: 67
+    // of 69 covered (97.1 %; the misses lambda55 and lambda66 of the split-triangle 2:1 prolate
+    // spheroid at 1520 panels, 0.355 % true, 0.316 % estimated); largest over-estimate 4.39x
+    // (lambda55 of the 1:1:1/3 oblate spheroid at 1280 panels). The 3:2:1 cube-sphere at 600
+    // panels, whose thin ends meet at more than 30 degrees (treated as creases), is warned and
+    // left out. The requirement, as on the calibration set: at least 95 % covered, at most 5x.
     assert_eq!(warned, ["ell321 cube 10"]);
-    assert!(covered as f64 >= 0.95 * total as f64);
-    assert!(over < 5.0, "{over}");
+    assert!(covered as f64 >= 0.95 * total as f64, "{covered}/{total}");
+    assert!(over <= 5.0, "{over}");
 }
 
 #[test]
@@ -389,7 +463,7 @@ fn error_estimate_covers_a_box() {
         let e = error_estimate(
             &s.added_mass.m,
             &k.discretisation,
-            &k.faceting,
+            k.gap_fraction,
             &k.crease_fraction,
             l,
         );

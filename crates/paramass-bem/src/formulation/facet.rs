@@ -47,6 +47,10 @@ pub struct FacetingChange {
     pub delta: [[f64; 6]; 6],
     /// `integral V_n dS`, m^3 (positive when the smooth surface lies outside the panels).
     pub gap_volume: f64,
+    /// The same with each edge's sagitta taken by its size, `sum_k (A_k / 3) sum_e |s_e|`, m^3:
+    /// the volume between the panels and the smooth surface whichever side it lies on (equal
+    /// to `gap_volume` on a convex body; concave and saddle parts do not cancel convex ones).
+    pub unsigned_gap_volume: f64,
     /// The largest angle (rad) through which the smooth surface turns along one panel edge,
     /// `8 s / l` for an edge of length `l` and sagitta `s`, and the panel it belongs to: the
     /// first-order change assumes this is small.
@@ -63,9 +67,9 @@ pub struct FacetingChange {
     pub crease_edges: usize,
 }
 
-/// One panel's share: its matrix change, gap volume, largest edge turning angle and the six
-/// modes' squared slip speeds `|grad_S phi - v^t|^2`.
-type PanelTerms = ([[f64; 6]; 6], f64, f64, [f64; 6]);
+/// One panel's share: its matrix change, gap volume (signed and unsigned), largest edge turning
+/// angle and the six modes' squared slip speeds `|grad_S phi - v^t|^2`.
+type PanelTerms = ([[f64; 6]; 6], (f64, f64), f64, [f64; 6]);
 
 /// The rigid velocity field of mode `m` at `x` about `x_ref`.
 #[inline]
@@ -146,12 +150,13 @@ pub fn faceting_change(
         .map(|k| {
             let p = &mesh.panels[k];
             let nodes = p.node_slice();
-            let (mut sag, mut turn) = (0.0, 0.0f64);
+            let (mut sag, mut sag_abs, mut turn) = (0.0, 0.0, 0.0f64);
             for e in 0..nodes.len() {
                 let (a, b) = (nodes[e], nodes[(e + 1) % nodes.len()]);
                 let (xa, xb) = (mesh.vertices[a], mesh.vertices[b]);
                 let s = edge_sagitta(xa, xb, normal_at(a, k), normal_at(b, k));
                 sag += s;
+                sag_abs += s.abs();
                 let l = xa.distance(xb);
                 if l > 0.0 {
                     turn = turn.max((8.0 * s / l).abs());
@@ -195,18 +200,19 @@ pub fn faceting_change(
                 }
             }
             let slip: [f64; 6] = std::array::from_fn(|m| w[m].length_squared());
-            (d, gap, turn, slip)
+            (d, (gap, p.area / 3.0 * sag_abs), turn, slip)
         })
         .collect();
     let mut delta = [[0.0; 6]; 6];
-    let mut gap_volume = 0.0;
+    let (mut gap_volume, mut unsigned_gap_volume) = (0.0, 0.0);
     let mut max_turn = (0.0f64, 0usize);
     let mut slip_energy = [0.0f64; 6];
     for (k, (d, g, turn, sl)) in per_panel.iter().enumerate() {
         for (e, s) in slip_energy.iter_mut().zip(sl) {
             *e += mesh.panels[k].area * s;
         }
-        gap_volume += g;
+        gap_volume += g.0;
+        unsigned_gap_volume += g.1;
         if *turn > max_turn.0 {
             max_turn = (*turn, k);
         }
@@ -237,6 +243,7 @@ pub fn faceting_change(
     FacetingChange {
         delta,
         gap_volume,
+        unsigned_gap_volume,
         max_turn,
         crease_edges,
         crease_fraction: std::array::from_fn(|m| {

@@ -188,6 +188,9 @@ pub struct Corrections {
     pub faceting: [[f64; 6]; 6],
     /// Volume between the panels and the smooth surface, m^3.
     pub gap_volume: f64,
+    /// [`facet::FacetingChange::unsigned_gap_volume`] over the panels' enclosed volume: the
+    /// mesh's faceting as a share of the body (`h^2`-small; 0 on a flat-faced body).
+    pub gap_fraction: f64,
     /// [`facet::FacetingChange::max_turn`].
     pub max_turn: (f64, usize),
     /// [`facet::FacetingChange::crease_fraction`].
@@ -202,49 +205,69 @@ pub const SURVEYED_MAX_TURN_DEG: f64 = 26.0;
 
 /// Floor of [`error_estimate`] (relative).
 pub const ESTIMATE_FLOOR: f64 = 3e-4;
-/// Share of the faceting correction taken as its remainder in [`error_estimate`].
-pub const ESTIMATE_FACET_SHARE: f64 = 0.15;
+/// Share of the mesh's gap fraction ([`Corrections::gap_fraction`]) taken as the faceting
+/// correction's remainder in [`error_estimate`].
+pub const ESTIMATE_GAP_SHARE: f64 = 0.25;
 /// Share of the discretisation (defect) correction taken as its remainder in
 /// [`error_estimate`].
-pub const ESTIMATE_DISCRETISATION_SHARE: f64 = 0.6;
+pub const ESTIMATE_DISCRETISATION_SHARE: f64 = 0.25;
 
 /// Share of the crease fraction ([`facet::FacetingChange::crease_fraction`]) taken as the
 /// error of the panels along sharp convex edges in [`error_estimate`].
 pub const ESTIMATE_CREASE_SHARE: f64 = 0.3;
 
 /// Relative error estimate of each diagonal entry of the corrected direct-method matrix `m`,
-/// from its two corrections (all three about the same point) and the crease fraction `crease`:
-/// `e_j = ESTIMATE_FLOOR + (ESTIMATE_FACET_SHARE |faceting_jj| +
-/// ESTIMATE_DISCRETISATION_SHARE |discretisation_jj|) / |m_jj| + ESTIMATE_CREASE_SHARE
-/// crease_j`.
+/// from its discretisation correction (about the same point as `m`), the mesh's gap fraction
+/// `gap` ([`Corrections::gap_fraction`]) and the crease fraction `crease`:
+/// `e_j = ESTIMATE_FLOOR + ESTIMATE_GAP_SHARE gap + ESTIMATE_DISCRETISATION_SHARE
+/// |discretisation_jj| / |m_jj| + ESTIMATE_CREASE_SHARE crease_j`.
 ///
-/// The crease term is for bodies with sharp convex edges (a box, a flat-ended cylinder), where
-/// the flow is singular and the constant panels' error falls only like `h^1.2`; neither
-/// correction sees it. Its share was set on a 2:1:1 box at 160-2560 panels against the value
-/// extrapolated from 2560, 5760 and 10 240 panels (errors 1.2-27 %, largest for the roll about
-/// the long axis; 0.3 covers all 18 entries, up to 6.6x over), so it is a rough bound; it is
-/// computed about the solve's centre (the bounding box's), not the reference point.
+/// What the two corrections leave is of order `h^2` too (the corrected result converges at
+/// order 1.85), and each part is bounded by a share of a measure of its own size:
+/// * Faceting: the correction removes the first-order change from the flat panels to the smooth
+///   surface; what it leaves (the flow at the panels' edges, the one-point integrand) is set by
+///   how coarsely the panels follow the curvature, which the gap fraction (the volume between
+///   the panels and the smooth surface over the body's volume, about `h^2 kappa^2` and the
+///   same for every entry) measures. It is not a share of the entry's own faceting correction
+///   `|faceting_jj| / |m_jj|` (the form used before 2026-12-16, share 0.15): on the calibration
+///   set that is 1.4-3.1 times the gap fraction for the rotations (median 1.7), against
+///   0.65-1.5 for the translations (median 1.0), while the rotations' remaining errors are not
+///   larger; the ratio of the true error to the term spreads 6.3x over the calibration cases
+///   (95th percentile to the smallest above 0.05 %) against 4.4x for the gap fraction, and the
+///   earlier form over-estimated the 3:2:1 ellipsoid's pitch 5.4x.
+/// * Discretisation: the defect correction recovers about 60 % of the flat-panel error; the
+///   rest comes from the panels' edges, which the smooth reconstruction does not see.
+/// * Creases, for bodies with sharp convex edges (a box, a flat-ended cylinder), where the flow
+///   is singular and the constant panels' error falls only like `h^1.2`; neither correction
+///   sees it. Its share was set on a 2:1:1 box at 160-2560 panels against the value
+///   extrapolated from 2560, 5760 and 10 240 panels (errors 1.2-27 %, largest for the roll
+///   about the long axis; 0.3 covers all 18 entries, up to 6.7x over; a box has no gap), so it
+///   is a rough bound; it is computed about the solve's centre (the bounding box's), not the
+///   reference point.
 ///
-/// Assumptions: what the corrections leave is a share of each (both are first-order in
-/// `h^2`; the defect correction recovers about 60 % of the flat-panel error, the rest comes from
-/// the panels' edges, which the smooth reconstruction does not see). The floor and the shares
-/// were **chosen on the calibration survey** of `tests/closed_accuracy.rs` (spheres, ellipsoids
-/// 3:2:1, prolate and oblate 2:1 and a 4:1 prolate; latitude-longitude quads, their split
-/// triangles, icosahedral and jittered icosahedral triangles; 512-3968 panels: 113 cases),
-/// where they cover 100 of the 103 cases of unwarned meshes (97.1 %), the largest
-/// over-estimate where the true error is above 0.05 % being 5.4x; on a second set not used to
-/// choose them (cube-spheres, other resolutions and ratios, more strongly jittered triangles)
-/// 69 of 69, largest 4.4x, one mesh warned (panels meeting at more than 30 degrees). The
-/// misses are the axial modes of the 4:1 prolate spheroid on latitude-longitude meshes whose
-/// first band turns through more than 30 degrees at the nose (beyond
-/// [`SURVEYED_MAX_TURN_DEG`], warned). An entry that vanishes gets 0: a translational one
-/// below `1e-5` of the largest translational entry, a rotational one below `1e-5 L^2` of it,
-/// `L = sqrt(area / 4 pi)` (`length_m`) the body's size (a sphere's rotations, a spheroid's
-/// roll).
+/// The floor and the two shares were **chosen on the calibration set** of
+/// `tests/closed_accuracy.rs` (spheres, ellipsoids 3:2:1, prolate and oblate 2:1 and a 4:1 prolate;
+/// latitude-longitude quads, their split triangles, icosahedral and jittered icosahedral triangles;
+/// 512-3968 panels: 113 cases, 103 of them on unwarned meshes): the floor kept from the earlier
+/// form, one share for both remainders, the smallest covering at least 97 % there (0.235) rounded
+/// up to a quarter (at 0.235 the validation set below has 65 of 69, 94.2 %: its margin is thin).
+/// Measured 2026-12-16: calibration set 100 of 103 covered (97.1 %), largest over-estimate where
+/// the true error is above 0.05 % 4.05x (the 3:2:1 latitude-longitude ellipsoid's lambda55 at 1152
+/// panels, 0.065 % true); the misses are lambda66 of the 3:2:1 ellipsoid (icosahedral 1280 panels,
+/// latitude-longitude 1152 and 2048: 0.19-0.43 % true, estimated 0.15-0.27 %). On the **validation
+/// set**, not used to choose them (cube-spheres, other resolutions and ratios, more strongly
+/// jittered triangles): 67 of 69 (97.1 %), largest 4.39x (the 1:1:1/3 oblate spheroid's lambda55 at
+/// 1280 panels), the misses lambda55 and lambda66 of the split-triangle 2:1 prolate spheroid at
+/// 1520 panels (0.355 % true, 0.316 % estimated); one mesh warned (panels meeting at more than 30
+/// degrees). Meshes whose edges turn through more than [`SURVEYED_MAX_TURN_DEG`] (the two 4:1
+/// latitude-longitude prolate spheroids, whose axial modes it misses) are warned and left out. An
+/// entry that vanishes gets 0: a translational one below `1e-5` of the largest translational entry,
+/// a rotational one below `1e-5 L^2` of it, `L = sqrt(area / 4 pi)` (`length_m`) the body's size (a
+/// sphere's rotations, a spheroid's roll).
 pub fn error_estimate(
     m: &[[f64; 6]; 6],
     discretisation: &[[f64; 6]; 6],
-    faceting: &[[f64; 6]; 6],
+    gap: f64,
     crease: &[f64; 6],
     length_m: f64,
 ) -> [f64; 6] {
@@ -256,9 +279,8 @@ pub fn error_estimate(
             return 0.0;
         }
         ESTIMATE_FLOOR
-            + (ESTIMATE_FACET_SHARE * faceting[i][i].abs()
-                + ESTIMATE_DISCRETISATION_SHARE * discretisation[i][i].abs())
-                / v
+            + ESTIMATE_GAP_SHARE * gap.abs()
+            + ESTIMATE_DISCRETISATION_SHARE * discretisation[i][i].abs() / v
             + ESTIMATE_CREASE_SHARE * crease[i]
     })
 }
@@ -439,6 +461,7 @@ pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
                 }),
                 faceting: f.delta,
                 gap_volume: f.gap_volume,
+                gap_fraction: f.unsigned_gap_volume / mesh.signed_volume(),
                 max_turn: f.max_turn,
                 crease_fraction: f.crease_fraction,
                 crease_edges: f.crease_edges,
