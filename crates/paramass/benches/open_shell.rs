@@ -1,7 +1,9 @@
 //! Open-shell (doublet-sheet) solver timings: the block-circulant solver on a 20-gore canopy of
-//! 20 480 panels (all six modes) and the dense solver at about 3 000 panels for comparison.
+//! 20 480 panels (all six modes) and the dense solver at about 3 000 panels for comparison; the
+//! default path (`paramass_bem::solve`: the Galerkin sheet in harmonics, with its estimate) on
+//! the STL of `paramass canopy --gores 20 --stl` and on a 40 960-triangle STL.
 //!
-//! Run: `cargo bench -p paramass-bem --bench open_shell`. Before the criterion runs the bench
+//! Run: `cargo bench -p paramass --bench open_shell`. Before the criterion runs the bench
 //! prints one timed solve of each case, the memory estimates and the process's peak resident
 //! set (VmHWM), for OPEN_SHELL.md.
 
@@ -32,6 +34,26 @@ fn gored_mesh() -> Mesh {
         gores: GORES,
         bulge: 0.3,
         panels_per_gore: 8,
+    }
+    .surface(&nodes)
+    .unwrap();
+    Mesh::new(s.vertices, &s.panels).unwrap()
+}
+
+/// The canopy of `paramass canopy --d0 1 --gores 20 --resolution 30 --stl` (issue 8 item 3):
+/// 60 meridian elements x 20 gores x 9 panels = 10 800 quadrilaterals, closed at the apex.
+fn cli_canopy_mesh() -> Mesh {
+    let canopy = InflatedCanopy {
+        nominal_diameter_m: 1.0,
+        dp_over_d0: 0.7,
+        height_ratio: 0.8,
+        vent_ratio: 0.0,
+    };
+    let nodes = canopy.meridian(60, Spacing::Uniform).unwrap().nodes;
+    let s = GoredCanopy {
+        gores: GORES,
+        bulge: 0.2,
+        panels_per_gore: 9,
     }
     .surface(&nodes)
     .unwrap();
@@ -130,7 +152,27 @@ fn bench(c: &mut Criterion) {
         b.iter(|| circulant(&cap, 96))
     });
     g.bench_function("dense_cap_3072_panels", |b| b.iter(|| dense(&cap)));
-    // Issue 8 item 3: the same 20-gore canopy through a binary STL (40 960 triangles), read,
+    // Issue 8 item 3: the CLI's 20-gore canopy STL (21 420 triangles), read, its symmetry
+    // detected and solved by the default path (the Galerkin sheet in harmonics) with the
+    // error estimate, as `paramass bem --mesh canopy.stl` does.
+    let cli_stl = write_stl_binary(&cli_canopy_mesh());
+    g.bench_function("stl_cli_canopy_20_gores_read_detect_solve_galerkin", |b| {
+        b.iter(|| {
+            let m = parse_mesh(&cli_stl, Format::Stl, "canopy.stl").unwrap();
+            let s = solve(
+                &Body::Mesh(m),
+                &SolveOptions {
+                    density: 1.225,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            assert_eq!(s.symmetry.map(|x| x.order), Some(GORES));
+            assert!(s.error_estimate.is_some());
+            s.added_mass
+        })
+    });
+    // The larger 20-gore canopy through a binary STL (40 960 triangles), read,
     // its symmetry detected and solved by `paramass_bem::solve`, as `paramass bem --mesh` does.
     let stl = write_stl_binary(&gored);
     g.bench_function("stl_20_gores_40960_triangles_read_detect_solve", |b| {
