@@ -260,8 +260,8 @@ def added_mass(
     point, m.
 
     Options: ``formulation`` ``auto`` (closed-direct for watertight meshes; for meshes with
-    free edges the Galerkin doublet sheet, or the constant doublets of the block-circulant
-    path when a large mesh has a detected cyclic symmetry), ``closed`` or ``open``; ``method`` ``direct`` or ``source`` (closed
+    free edges the Galerkin doublet sheet, solved in the harmonics of a detected cyclic
+    symmetry when there is one), ``closed`` or ``open``; ``method`` ``direct`` or ``source`` (closed
     bodies); ``solver`` ``auto``, ``lu`` or ``gmres``; ``symmetry`` ``auto`` (detect a cyclic
     symmetry of an open sheet) or ``none``; ``merge`` merges near-duplicate vertices as the
     file readers do; ``memory_limit_bytes`` caps the planned memory.

@@ -144,9 +144,9 @@ def test_bad_meshes_raise_mesh_error(tmp_path: Path) -> None:
 
 
 def test_open_shell_and_symmetry(cli, tmp_path: Path) -> None:
-    # A small gored canopy goes to the dense Galerkin sheet, a large one (more than 4000
-    # vertices) with its detected cyclic symmetry to the block-circulant solver: both as the CLI.
-    for gores, formulation, symmetry in [(8, "open-galerkin", None), (20, "open-doublet", "cyclic")]:
+    # Gored canopies, small and large, go with their detected cyclic symmetry to the Galerkin
+    # sheet in harmonics: both as the CLI.
+    for gores, formulation, symmetry in [(8, "open-galerkin", "cyclic"), (20, "open-galerkin", "cyclic")]:
         stl = tmp_path / f"canopy{gores}.stl"
         res = "10" if gores == 8 else "30"  # 1201 and 10 801 vertices
         cli.run("canopy", "--d0", "1", "--gores", str(gores), "--bulge", "0.2", "--resolution", res, "--stl", stl)

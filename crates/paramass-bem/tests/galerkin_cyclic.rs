@@ -138,3 +138,41 @@ fn cyclic_galerkin_equals_the_dense_solve() {
         assert!(ddiff < 1e-3 * dmax, "{ddiff} {dmax}");
     }
 }
+
+/// A vented spherical cap (two free edges, the rim and the vent), generated in 3D with its
+/// 96-fold symmetry and solved through `problem::solve` (the Galerkin sheet in harmonics),
+/// against the axisymmetric Galerkin path on the same cap (an independent discretisation, to
+/// a few 1e-6): within 0.2 % and within its own error estimate on every nonzero diagonal entry.
+#[test]
+fn vented_cap_in_harmonics_against_the_axisymmetric_path() {
+    use paramass_bem::axisym::{self, AxisymOptions, Meridian, Spacing};
+    use paramass_bem::open_shell::generate;
+    use paramass_bem::problem::{solve, Body, Method, SolveOptions};
+    let (a, half, vent) = (1.0, PI / 3.0, 0.25);
+    let axi = axisym::solve(
+        &Meridian::spherical_cap(a, half, vent, 64, Spacing::EDGE).unwrap(),
+        &AxisymOptions {
+            density: 1.0,
+            reference_x: 0.0,
+        },
+    )
+    .unwrap();
+    let exact = [axi.l11, axi.l22, axi.l22, 0.0, axi.l55, axi.l55];
+    let mesh = generate::spherical_cap(a, half, vent, 24, 96, false).unwrap();
+    let s = solve(
+        &Body::Mesh(mesh),
+        &SolveOptions {
+            density: 1.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(s.method, Method::OpenGalerkin);
+    assert_eq!(s.solver, "circulant-galerkin");
+    let e = s.error_estimate.unwrap();
+    for i in [0, 1, 2, 4, 5] {
+        let err = (s.added_mass.m[i][i] / exact[i] - 1.0).abs();
+        println!("mode {i}: error {err:.3e}, estimate {:.3e}", e[i]);
+        assert!(err < 2e-3 && err <= e[i], "mode {i}: {err} {}", e[i]);
+    }
+}

@@ -782,7 +782,7 @@ fn doc(
     if let Some(s) = &sol.symmetry {
         if s.kind == "cyclic" {
             warnings.push(format!(
-                "{}-fold cyclic symmetry{} about the axis ({}, {}, {}) through ({}, {}, {}) m: block-circulant solve",
+                "{}-fold cyclic symmetry{} about the axis ({}, {}, {}) through ({}, {}, {}) m: {}",
                 s.order,
                 if s.detected { " detected" } else { "" },
                 sig(s.axis[0], 4),
@@ -790,7 +790,12 @@ fn doc(
                 sig(s.axis[2], 4),
                 sig(s.origin[0], 5),
                 sig(s.origin[1], 5),
-                sig(s.origin[2], 5)
+                sig(s.origin[2], 5),
+                if sol.solver == "circulant-galerkin" {
+                    "solved in its harmonics (Galerkin sheet)"
+                } else {
+                    "block-circulant solve"
+                }
             ));
         }
     }
