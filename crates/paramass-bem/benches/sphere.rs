@@ -2,10 +2,17 @@
 //! spheres of 2000, 3920 (about 4000) and 15680 (about 16000) panels, and dense LU alone.
 //! `cargo bench -p paramass-bem --bench sphere`; the 15680-panel case runs only when
 //! `PARAMASS_BENCH_LARGE=1` (about 10 samples of several seconds each).
+//!
+//! Group `latlong_problem_solve`: the latitude-longitude spheres of Capytaine's
+//! `mesh_sphere(resolution=(32, 64))` and `(44, 88)` layout (2048 and 3872 panels) through
+//! `problem::solve` with its defaults (six modes, both corrections, the error estimate, the
+//! symmetry detection: the corrected direct method in harmonics), and the same with the
+//! symmetry off (the dense path).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use faer::Mat;
-use paramass_bem::mesh::generate::icosphere;
+use paramass_bem::mesh::generate::{icosphere, sphere_latlong};
+use paramass_bem::problem::{self, Body, SolveOptions, SymmetryChoice};
 use paramass_bem::solve::lu_solve;
 use paramass_bem::{solve_closed, Options, SolverChoice};
 use std::hint::black_box;
@@ -48,6 +55,30 @@ fn sphere(c: &mut Criterion) {
     g.finish();
 }
 
+fn latlong(c: &mut Criterion) {
+    let mut g = c.benchmark_group("latlong_problem_solve");
+    g.sample_size(10).measurement_time(Duration::from_secs(10));
+    for (nt, np) in [(32, 64), (44, 88)] {
+        let body = Body::Mesh(sphere_latlong(1.0, nt, np).unwrap());
+        let n = nt * np;
+        g.bench_function(format!("{n}_panels_harmonics"), |b| {
+            b.iter(|| {
+                let s = problem::solve(black_box(&body), &SolveOptions::default()).unwrap();
+                assert_eq!(s.solver, "circulant-lu");
+                s
+            })
+        });
+        let dense = SolveOptions {
+            symmetry: SymmetryChoice::None,
+            ..Default::default()
+        };
+        g.bench_function(format!("{n}_panels_dense"), |b| {
+            b.iter(|| problem::solve(black_box(&body), &dense).unwrap())
+        });
+    }
+    g.finish();
+}
+
 fn lu(c: &mut Criterion) {
     let mut g = c.benchmark_group("dense_lu_six_rhs");
     g.sample_size(10);
@@ -67,5 +98,5 @@ fn lu(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, sphere, lu);
+criterion_group!(benches, sphere, latlong, lu);
 criterion_main!(benches);

@@ -11,7 +11,9 @@
 //!    for watertight meshes and the open doublet sheet for meshes with free edges; a profile of
 //!    revolution goes to the axisymmetric solver;
 //! 4. chooses the symmetry: a given [`CyclicSymmetry`] (verified) sends an open sheet to the
-//!    block-circulant solver; the mirror planes of a mesh are detected
+//!    block-circulant solver, and a closed body (direct method) to the corrected direct method
+//!    in harmonics ([`formulation::cyclic`]; [`SymmetryChoice::Auto`] detects one for both);
+//!    the mirror planes of a mesh are detected
 //!    ([`symmetry::detect_mirrors`]) and reported in [`Solution::mirror_planes`], not yet used
 //!    to reduce the solve;
 //! 5. plans the memory of the chosen path against the budget
@@ -70,8 +72,10 @@ pub enum FormulationChoice {
 /// Which symmetry to exploit.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum SymmetryChoice {
-    /// Detect a cyclic symmetry of an open sheet ([`symmetry::detect_cyclic`], tolerance
-    /// [`DETECT_TOLERANCE`]) and use the block-circulant solver when there is one.
+    /// Detect a cyclic symmetry of an open sheet or of a closed body solved by the direct
+    /// method ([`symmetry::detect_cyclic`], tolerance [`DETECT_TOLERANCE`]) and solve in its
+    /// harmonics when there is one (for a closed body when
+    /// [`formulation::cyclic::harmonics_pay_off`]; the source method stays dense).
     #[default]
     Auto,
     /// None.
@@ -89,7 +93,8 @@ pub struct SolveOptions<'a> {
     pub reference_point: DVec3,
     /// Formulation.
     pub formulation: FormulationChoice,
-    /// Dense solver of the closed-body path.
+    /// Dense solver of the closed-body path (not used by its solve in harmonics, which
+    /// factorises its two reduced systems by LU).
     pub solver: SolverChoice,
     /// Symmetry.
     pub symmetry: SymmetryChoice,
@@ -202,7 +207,8 @@ pub struct Solution {
     pub density: f64,
     /// Formulation used.
     pub method: Method,
-    /// Linear solver: `"lu"`, `"gmres"`, `"circulant-lu"` (constant doublets), `"cholesky"`
+    /// Linear solver: `"lu"`, `"gmres"`, `"circulant-lu"` (constant doublets, or the closed
+    /// direct method in harmonics), `"cholesky"`
     /// (Galerkin sheet), `"circulant-galerkin"` (Galerkin sheet in harmonics).
     pub solver: &'static str,
     /// GMRES iterations (0 otherwise).
@@ -298,6 +304,9 @@ pub fn memory_plan(
             panels.saturating_add(2 * (panels as f64).sqrt() as usize + 2),
             panels.saturating_mul(2),
         ),
+        Method::ClosedDirect if symmetry_order >= 2 => {
+            formulation::cyclic::memory_estimate_cyclic(panels, symmetry_order)
+        }
         Method::ClosedDirect | Method::ClosedSource => {
             solve::memory_estimate(panels, 6, solver.resolve(panels), &GmresOptions::default())
         }
@@ -431,6 +440,11 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
         SymmetryChoice::Auto if method == Method::OpenDoublet => {
             symmetry::detect_cyclic(&local, DETECT_TOLERANCE, DETECT_MAX_ORDER)
         }
+        // A closed body: in harmonics when they are cheaper than the dense path.
+        SymmetryChoice::Auto if method == Method::ClosedDirect => {
+            symmetry::detect_cyclic(&local, DETECT_TOLERANCE, DETECT_MAX_ORDER)
+                .filter(|s| formulation::cyclic::harmonics_pay_off(n, s.order))
+        }
         SymmetryChoice::Auto => None,
     };
     // The Galerkin sheet for open meshes (in harmonics when a cyclic symmetry was given or
@@ -496,7 +510,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
     }
     let solved: &Mesh = recombined.as_ref().map_or(&local, |r| &r.mesh);
     let order = match (&sym, method) {
-        (Some(s), Method::OpenDoublet) => s.order,
+        (Some(s), Method::OpenDoublet | Method::ClosedDirect) => s.order,
         _ => 1,
     };
     let need = if let Some(g) = &cyclic_galerkin {
@@ -526,7 +540,8 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                 progress: opts.progress,
                 ..Default::default()
             };
-            let s = formulation::solve_closed(&local, &o)?;
+            let mut closed_warnings = Vec::new();
+            let (s, cyclic) = solve_closed_symmetric(&local, &o, sym, opts, &mut closed_warnings)?;
             let about = |m: [[f64; 6]; 6]| AddedMass::from_matrix(m).transfer(r).m;
             let size = (mesh.area() / (4.0 * std::f64::consts::PI)).sqrt();
             // The corrected direct method's estimate about the reference point.
@@ -541,7 +556,6 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                     )
                 })
             };
-            let mut closed_warnings = Vec::new();
             let error_estimate = match (&s.corrections, method) {
                 (Some(c), _) => {
                     let turn = c.max_turn.0.to_degrees();
@@ -592,12 +606,13 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                 reference_point: opts.reference_point,
                 density: opts.density,
                 method,
-                solver: match s.solver {
-                    SolverUsed::Lu => "lu",
-                    SolverUsed::Gmres => "gmres",
+                solver: match (cyclic, s.solver) {
+                    (Some(_), _) => "circulant-lu",
+                    (None, SolverUsed::Lu) => "lu",
+                    (None, SolverUsed::Gmres) => "gmres",
                 },
                 iterations: s.iterations,
-                symmetry: None,
+                symmetry: cyclic.map(|c| symmetry_used(&c, centre, opts)),
                 mirror_planes: Vec::new(),
                 panels: n,
                 vertices: mesh.vertices.len(),
@@ -799,6 +814,46 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
     warnings.append(&mut sol.warnings);
     sol.warnings = warnings;
     Ok(sol)
+}
+
+/// The closed-body solve of the mesh `local` (centred) with `o`: the direct method in the
+/// harmonics of the cyclic symmetry `sym` when there is one ([`formulation::cyclic`], the
+/// same result as the dense solve), else the dense [`formulation::solve_closed`]. A detected
+/// symmetry that the harmonic solver refuses (normals that do not follow it) falls back to the
+/// dense solve with a warning; a given one is an error (and is used whatever its cost, see
+/// [`formulation::cyclic::harmonics_pay_off`] for the detected ones). The source formulation
+/// stays dense. Returns the solution and the symmetry used.
+fn solve_closed_symmetric(
+    local: &Mesh,
+    o: &Options,
+    sym: Option<CyclicSymmetry>,
+    opts: &SolveOptions,
+    warnings: &mut Vec<String>,
+) -> Result<(formulation::Solution, Option<CyclicSymmetry>), BemError> {
+    if let (Some(s), Formulation::Direct) = (sym, o.formulation) {
+        match formulation::cyclic::solve_closed_cyclic(local, o, &s) {
+            Ok(sol) => return Ok((sol, Some(s))),
+            Err(BemError::Invalid(why)) if matches!(opts.symmetry, SymmetryChoice::Auto) => {
+                warnings.push(format!(
+                    "{}-fold cyclic symmetry found, but not usable by the harmonic solve ({why}): solved without it",
+                    s.order
+                ));
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    Ok((formulation::solve_closed(local, o)?, None))
+}
+
+/// The report of the cyclic symmetry `s` of the mesh centred at `centre`.
+fn symmetry_used(s: &CyclicSymmetry, centre: DVec3, opts: &SolveOptions) -> SymmetryUsed {
+    SymmetryUsed {
+        kind: "cyclic",
+        order: s.order,
+        origin: (s.origin + centre).to_array(),
+        axis: s.axis.normalize_or_zero().to_array(),
+        detected: matches!(opts.symmetry, SymmetryChoice::Auto),
+    }
 }
 
 /// Relative error estimate of each diagonal entry of `m[0]` from the same problem on the

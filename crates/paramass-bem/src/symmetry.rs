@@ -36,8 +36,7 @@
 
 use std::f64::consts::PI;
 
-use faer::prelude::*;
-use faer::{c64, Mat, MatRef};
+use faer::{c64, Mat};
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -46,7 +45,7 @@ use crate::open_shell::{
     added_mass_of_sheet, apply_edge_treatment, doublet_panel_velocity, generalised_normal,
     validate_sheet, EdgeTreatment, OpenShellError, OpenSolution,
 };
-use crate::solve::{check_memory, lu_solve, SolveError};
+use crate::solve::{check_memory, lu_solve};
 
 /// A rotation axis and the order `N` of a cyclic symmetry about it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -487,20 +486,7 @@ pub fn solve_open_symmetric(
     let assembly_time_s = t_start.elapsed().as_secs_f64();
     let t_solve = std::time::Instant::now();
     let x0 = lu_solve(c0, m, &b0)?;
-    let x1 = {
-        let lu = MatRef::from_row_major_slice(&c1, m, m).partial_piv_lu();
-        drop(c1);
-        let x = lu.solve(&b1);
-        for j in 0..x.ncols() {
-            if x.col_as_slice(j)
-                .iter()
-                .any(|v| !(v.re.is_finite() && v.im.is_finite()))
-            {
-                return Err(SolveError::Singular.into());
-            }
-        }
-        x
-    };
+    let x1 = crate::solve::ComplexLu::factor(c1, m).solve(&b1)?;
 
     // x_g = X_0 + w1 Re(X_1 w^g).
     let mut doublet = vec![[0.0; 6]; n];

@@ -1,7 +1,7 @@
 //! Runs `paramass bem` as a user would: generated shapes, mesh files, and every bad-input case
 //! (exit code 2, a one-line message naming the problem, nothing on stdout, no file written).
 
-use paramass_bem::mesh::generate::icosphere;
+use paramass_bem::mesh::generate::{icosphere, sphere_latlong};
 use paramass_bem::mesh::io::{write_obj, write_stl_binary};
 use paramass_bem::Mesh;
 use std::path::PathBuf;
@@ -192,6 +192,66 @@ fn mesh_files_vtk_and_reorient() {
     ]));
     assert!((c["added_mass"][0][0].as_f64().unwrap() / x - 1.0).abs() < 1e-10);
     assert!(c["warnings"][0].as_str().unwrap().contains("flipped"));
+}
+
+#[test]
+fn a_symmetric_closed_mesh_file_is_solved_in_harmonics() {
+    // Capytaine's `mesh_sphere(resolution=(32, 64))` layout: 64-fold about z.
+    let m = sphere_latlong(1.0, 32, 64).unwrap();
+    let obj = tmp("latlong.obj", write_obj(&m).as_bytes());
+    let v = json(&paramass(&[
+        "bem",
+        "--mesh",
+        obj.to_str().unwrap(),
+        "--about",
+        "0.2,0.1,-0.3",
+        "--json",
+    ]));
+    assert_eq!(v["solver"], "circulant-lu");
+    assert_eq!(v["formulation"], "closed-direct");
+    assert_eq!(v["symmetry"]["kind"], "cyclic");
+    assert_eq!(v["symmetry"]["order"], 64);
+    assert_eq!(v["symmetry"]["detected"], true);
+    assert!(
+        v["warnings"].as_array().unwrap().iter().any(|w| w
+            .as_str()
+            .unwrap()
+            .contains("64-fold cyclic symmetry detected")),
+        "{}",
+        v["warnings"]
+    );
+    // The dense corrected direct solve of the same mesh (symmetry off), and the exact surge.
+    let rho = v["density_kg_m3"].as_f64().unwrap();
+    let dense = paramass_bem::problem::solve(
+        &paramass_bem::problem::Body::Mesh(m),
+        &paramass_bem::problem::SolveOptions {
+            density: rho,
+            reference_point: glam::DVec3::new(0.2, 0.1, -0.3),
+            symmetry: paramass_bem::problem::SymmetryChoice::None,
+            solver: paramass_bem::SolverChoice::Lu,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let big = dense
+        .added_mass
+        .m
+        .iter()
+        .flatten()
+        .fold(0.0f64, |a, x| a.max(x.abs()));
+    for i in 0..6 {
+        for j in 0..6 {
+            let x = v["added_mass"][i][j].as_f64().unwrap();
+            assert!(
+                (x - dense.added_mass.m[i][j]).abs() < 1e-9 * big,
+                "({i}, {j}) {x} vs {}",
+                dense.added_mass.m[i][j]
+            );
+        }
+    }
+    let exact = 2.0 / 3.0 * std::f64::consts::PI * rho;
+    let err = (v["added_mass"][0][0].as_f64().unwrap() / exact - 1.0).abs();
+    assert!(err < v["error_estimate"][0].as_f64().unwrap(), "{err}");
 }
 
 #[test]

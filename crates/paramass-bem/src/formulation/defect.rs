@@ -195,6 +195,20 @@ pub fn reconstruct(mesh: &Mesh, phi: &[[f64; 6]]) -> Vec<[Quadratic; 6]> {
 /// The defect `r` (module docs) of the potentials `phi` (per panel, six modes). The linear
 /// part of the rotational normal velocity does not depend on the reference point.
 pub fn defect(mesh: &Mesh, phi: &[[f64; 6]]) -> Vec<[f64; 6]> {
+    let all: Vec<usize> = (0..mesh.len()).collect();
+    defect_rows(mesh, phi, &all)
+}
+
+/// The defect of [`defect`] at the collocation points of the panels `rows` only (in that
+/// order): the reconstruction and the far-field coefficients are built for the whole mesh
+/// (`O(n)`), then each row is one `O(n)` sweep, so `k` rows cost `O(k n)` instead of `O(n^2)`.
+/// The block-circulant direct method ([`super::cyclic`]) evaluates the representative of
+/// each orbit only. Each row is the same computation as in [`defect`].
+///
+/// # Panics
+/// If an index in `rows` is not a panel of `mesh`, or `phi` has fewer entries than panels
+/// (callers pass their own ranges).
+pub fn defect_rows(mesh: &Mesh, phi: &[[f64; 6]], rows: &[usize]) -> Vec<[f64; 6]> {
     let rec = reconstruct(mesh, phi);
     let pd: Vec<PanelData> = (0..mesh.len())
         .into_par_iter()
@@ -217,9 +231,8 @@ pub fn defect(mesh: &Mesh, phi: &[[f64; 6]]) -> Vec<[f64; 6]> {
         .iter()
         .map(|p| NEAR_RATIO * NEAR_RATIO * p.d * p.d)
         .collect();
-    (0..n)
-        .into_par_iter()
-        .map(|i| {
+    rows.par_iter()
+        .map(|&i| {
             let x = pd[i].c;
             let p1 = table.sweep(x, 0, i);
             let p2 = table.sweep(x, i + 1, n);

@@ -25,6 +25,7 @@
 //! The exact matrix is symmetric; [`crate::AddedMass::check`] reports the asymmetry of the
 //! numerical one as an error indicator.
 
+pub mod cyclic;
 pub mod defect;
 pub mod facet;
 
@@ -363,19 +364,11 @@ pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
     let nm: [Vec<f64>; 6] = std::array::from_fn(|m| normals.iter().map(|v| v[m]).collect());
     let t0 = Instant::now();
     let done = AtomicUsize::new(0);
-    let mut a = vec![0.0; n * n];
-    let mut rhs = vec![[0.0; 6]; n];
-    match opts.formulation {
-        Formulation::Direct => {
-            a.par_chunks_mut(n)
-                .zip(rhs.par_iter_mut())
-                .enumerate()
-                .for_each(|(i, (row, b))| {
-                    *b = direct_row(i, &kp, &table, &nm, &ff, row);
-                    report_progress(opts.progress, &done, n);
-                });
-        }
+    let (a, rhs) = match opts.formulation {
+        Formulation::Direct => assemble_direct(&kp, &table, &nm, &ff, opts.progress),
         Formulation::Source => {
+            let mut a = vec![0.0; n * n];
+            let mut rhs = vec![[0.0; 6]; n];
             a.par_chunks_mut(n)
                 .zip(rhs.par_iter_mut())
                 .enumerate()
@@ -384,8 +377,9 @@ pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
                     *b = normals[i];
                     report_progress(opts.progress, &done, n);
                 });
+            (a, rhs)
         }
-    }
+    };
     let assembly_time_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let bmat = Mat::from_fn(n, 6, |i, j| rhs[i][j]);
@@ -440,35 +434,16 @@ pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
             (phi, Some(unknowns))
         }
     };
-    let plain = added_mass_from_potential(mesh, &normals, &potential, opts.rho);
-    let (added_mass, potential, corrections) = match correction {
-        None => (plain, potential, None),
-        // Direct formulation: `potential` holds the unknowns themselves.
-        Some(dphi) => {
-            let phi: Vec<[f64; 6]> = potential
-                .iter()
-                .enumerate()
-                .map(|(i, p)| std::array::from_fn(|m| p[m] + dphi[(i, m)]))
-                .collect();
-            let disc = defect::added_mass_reconstructed(mesh, &phi, opts.rho, opts.reference_point);
-            let f = facet::faceting_change(mesh, &phi, opts.rho, opts.reference_point);
-            let total: [[f64; 6]; 6] =
-                std::array::from_fn(|i| std::array::from_fn(|j| disc[i][j] + f.delta[i][j]));
-            let c = Corrections {
-                uncorrected: plain.m,
-                discretisation: std::array::from_fn(|i| {
-                    std::array::from_fn(|j| disc[i][j] - plain.m[i][j])
-                }),
-                faceting: f.delta,
-                gap_volume: f.gap_volume,
-                gap_fraction: f.unsigned_gap_volume / mesh.signed_volume(),
-                max_turn: f.max_turn,
-                crease_fraction: f.crease_fraction,
-                crease_edges: f.crease_edges,
-            };
-            (AddedMass::from_matrix(total), phi, Some(c))
-        }
-    };
+    // Direct formulation: `potential` holds the unknowns themselves.
+    let correction = correction.map(|d| to_rows(&d));
+    let (added_mass, potential, corrections) = finish_direct(
+        mesh,
+        &normals,
+        potential,
+        correction.as_deref(),
+        opts.rho,
+        opts.reference_point,
+    );
     let solve_time_s = t1.elapsed().as_secs_f64();
     Ok(Solution {
         added_mass,
@@ -485,6 +460,105 @@ pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
         memory_bytes: need,
         corrections,
     })
+}
+
+/// The added mass of the direct method from the potentials `potential` about `x_ref`
+/// (`normals` the generalised normals about it), plain when `correction` is `None`, else with
+/// the defect correction `correction` added to the potentials and both corrections applied:
+/// `lambda = ` [`defect::added_mass_reconstructed`] `+` [`facet::faceting_change`] of the
+/// corrected potentials (their module docs give the sources). Returns the matrix, the
+/// potentials it used and the corrections' report. Both terms are `O(n)` (per-panel stencils).
+pub(crate) fn finish_direct(
+    mesh: &Mesh,
+    normals: &[[f64; 6]],
+    potential: Vec<[f64; 6]>,
+    correction: Option<&[[f64; 6]]>,
+    rho: f64,
+    x_ref: DVec3,
+) -> (AddedMass, Vec<[f64; 6]>, Option<Corrections>) {
+    let plain = added_mass_from_potential(mesh, normals, &potential, rho);
+    let Some(dphi) = correction else {
+        return (plain, potential, None);
+    };
+    let phi: Vec<[f64; 6]> = potential
+        .iter()
+        .zip(dphi)
+        .map(|(p, d)| std::array::from_fn(|m| p[m] + d[m]))
+        .collect();
+    let disc = defect::added_mass_reconstructed(mesh, &phi, rho, x_ref);
+    let f = facet::faceting_change(mesh, &phi, rho, x_ref);
+    let total: [[f64; 6]; 6] =
+        std::array::from_fn(|i| std::array::from_fn(|j| disc[i][j] + f.delta[i][j]));
+    let c = Corrections {
+        uncorrected: plain.m,
+        discretisation: std::array::from_fn(|i| {
+            std::array::from_fn(|j| disc[i][j] - plain.m[i][j])
+        }),
+        faceting: f.delta,
+        gap_volume: f.gap_volume,
+        gap_fraction: f.unsigned_gap_volume / mesh.signed_volume(),
+        max_turn: f.max_turn,
+        crease_fraction: f.crease_fraction,
+        crease_edges: f.crease_edges,
+    };
+    (AddedMass::from_matrix(total), phi, Some(c))
+}
+
+/// The dense direct system of a closed mesh: the row-major `n x n` matrix of `direct_row`
+/// and the right-hand sides `sum_j S_ij g_j` of the six modes, `g` the generalised normals
+/// about `opts.reference_point` (the matrix does not depend on it). The system that
+/// [`solve_closed`] factorises, for inspection and tests (e.g. against the representative rows
+/// of [`cyclic::representative_rows`]).
+///
+/// # Errors
+/// [`BemError::Mesh`] if the mesh is not a valid closed body, [`BemError::Solve`] if the matrix
+/// does not fit in `opts.memory_limit` (or the machine's budget), [`BemError::Invalid`] for a
+/// non-finite reference point.
+pub fn direct_system(mesh: &Mesh, opts: &Options) -> Result<(Vec<f64>, Vec<[f64; 6]>), BemError> {
+    if !opts.reference_point.is_finite() {
+        return Err(BemError::Invalid("reference point is not finite".into()));
+    }
+    mesh.validate_closed()?;
+    let n = mesh.len();
+    solve::check_memory(
+        &format!("the {n} x {n} dense matrix"),
+        solve::memory_estimate(n, 6, SolverUsed::Gmres, &GmresOptions::default()),
+        opts.memory_limit,
+    )?;
+    let kp = KPanel::all(mesh);
+    let table = FarTable::new(&kp, &opts.far_field);
+    let normals = generalized_normals(mesh, opts.reference_point);
+    let nm: [Vec<f64>; 6] = std::array::from_fn(|m| normals.iter().map(|v| v[m]).collect());
+    Ok(assemble_direct(
+        &kp,
+        &table,
+        &nm,
+        &opts.far_field,
+        opts.progress,
+    ))
+}
+
+/// All rows of the direct system (`direct_row`), in parallel: the row-major matrix and the
+/// right-hand sides.
+fn assemble_direct(
+    kp: &[KPanel],
+    table: &FarTable,
+    nm: &[Vec<f64>; 6],
+    ff: &FarField,
+    progress: Option<Progress>,
+) -> (Vec<f64>, Vec<[f64; 6]>) {
+    let n = kp.len();
+    let done = AtomicUsize::new(0);
+    let mut a = vec![0.0; n * n];
+    let mut rhs = vec![[0.0; 6]; n];
+    a.par_chunks_mut(n)
+        .zip(rhs.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (row, b))| {
+            *b = direct_row(i, kp, table, nm, ff, row);
+            report_progress(progress, &done, n);
+        });
+    (a, rhs)
 }
 
 const INV_FOUR_PI: f64 = 1.0 / (4.0 * std::f64::consts::PI);
@@ -596,7 +670,7 @@ fn source_potential_row(
     acc
 }
 
-/// The one-point sweep of [`direct_row`] over `j in lo..hi`: writes `D_ij` into `row` and
+/// The one-point sweep of `direct_row` over `j in lo..hi`: writes `D_ij` into `row` and
 /// returns `sum_j S_ij (dphi/dn)_j`. Compiled twice (baseline and AVX2+FMA, chosen at run time:
 /// "function multiversioning"); the results agree to round-off.
 fn far_sweep(

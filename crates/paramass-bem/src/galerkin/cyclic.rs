@@ -397,18 +397,7 @@ pub fn solve_galerkin_cyclic(
     let t1 = std::time::Instant::now();
     let c0 = spd_solve(g0, m0, &b0)?;
     let c1 = if mf > 0 {
-        let lu = faer::MatRef::from_row_major_slice(&g1, mf, mf).partial_piv_lu();
-        drop(g1);
-        use faer::linalg::solvers::Solve;
-        let x = lu.solve(&b1);
-        if (0..6).any(|j| {
-            x.col_as_slice(j)
-                .iter()
-                .any(|v| !(v.re.is_finite() && v.im.is_finite()))
-        }) {
-            return Err(crate::solve::SolveError::Singular.into());
-        }
-        x
+        crate::solve::ComplexLu::factor(g1, mf).solve(&b1)?
     } else {
         Mat::<c64>::zeros(0, 6)
     };

@@ -697,7 +697,54 @@ fn make_panel(vertices: &[DVec3], nodes: &[usize]) -> Panel {
 /// within `cell` of it (a point within `cell` lies at most one cell away along each axis).
 pub(crate) struct PointGrid {
     cell: f64,
-    map: HashMap<[i64; 3], Vec<usize>>,
+    map: HashMap<[i64; 3], Vec<usize>, std::hash::BuildHasherDefault<CellHasher>>,
+}
+
+/// The hasher of [`PointGrid`]'s integer cell keys: the multiply-rotate step of FxHash (the
+/// Rust compiler's `rustc-hash`), a few cycles per word against SipHash's tens, which a lookup
+/// of 27 cells per point (the symmetry and mirror checks) pays many times over. Not resistant
+/// to crafted collisions (cells come from the mesh's own coordinates); the grid's results do
+/// not depend on the hasher (cells are visited in offset order, their points in insertion
+/// order).
+#[derive(Default, Clone, Copy)]
+pub(crate) struct CellHasher(u64);
+
+impl CellHasher {
+    #[inline]
+    fn add(&mut self, w: u64) {
+        self.0 = (self.0.rotate_left(5) ^ w).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+}
+
+impl std::hash::Hasher for CellHasher {
+    #[inline]
+    fn write(&mut self, bytes: &[u8]) {
+        for c in bytes.chunks(8) {
+            let mut b = [0u8; 8];
+            b[..c.len()].copy_from_slice(c);
+            self.add(u64::from_le_bytes(b));
+        }
+    }
+
+    #[inline]
+    fn write_u64(&mut self, v: u64) {
+        self.add(v);
+    }
+
+    #[inline]
+    fn write_i64(&mut self, v: i64) {
+        self.add(v as u64);
+    }
+
+    #[inline]
+    fn write_usize(&mut self, v: usize) {
+        self.add(v as u64);
+    }
+
+    #[inline]
+    fn finish(&self) -> u64 {
+        self.0
+    }
 }
 
 impl PointGrid {
@@ -705,7 +752,7 @@ impl PointGrid {
     pub(crate) fn new(cell: f64) -> PointGrid {
         PointGrid {
             cell,
-            map: HashMap::new(),
+            map: HashMap::default(),
         }
     }
 

@@ -13,7 +13,7 @@ pub use memory::{
 };
 
 use faer::prelude::*;
-use faer::{Accum, Mat, MatRef, Par};
+use faer::{c64, Accum, Mat, MatRef, Par};
 use rayon::prelude::*;
 
 /// Which dense solver to use.
@@ -171,6 +171,32 @@ impl DenseLu {
         let x = self.0.solve(b);
         for j in 0..x.ncols() {
             if x.col_as_slice(j).iter().any(|v| !v.is_finite()) {
+                return Err(SolveError::Singular);
+            }
+        }
+        Ok(x)
+    }
+}
+
+/// A dense complex LU factorisation with partial pivoting (faer), kept for several
+/// right-hand sides: the harmonic-1 systems of the block-circulant solvers.
+pub struct ComplexLu(faer::linalg::solvers::PartialPivLu<c64>);
+
+impl ComplexLu {
+    /// Factorises the row-major `n x n` complex matrix `a` (consumed; freed before this
+    /// returns).
+    pub fn factor(a: Vec<c64>, n: usize) -> ComplexLu {
+        ComplexLu(MatRef::from_row_major_slice(&a, n, n).partial_piv_lu())
+    }
+
+    /// Solves `A X = B`; a non-finite solution is [`SolveError::Singular`].
+    pub fn solve(&self, b: &Mat<c64>) -> Result<Mat<c64>, SolveError> {
+        let x = self.0.solve(b);
+        for j in 0..x.ncols() {
+            if x.col_as_slice(j)
+                .iter()
+                .any(|v| !(v.re.is_finite() && v.im.is_finite()))
+            {
                 return Err(SolveError::Singular);
             }
         }
