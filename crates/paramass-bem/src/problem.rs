@@ -787,7 +787,13 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
     // Mirror planes: detected and reported, not used by the solve. A quadrilateral mesh
     // written as triangles (STL) has each quadrilateral split along one diagonal, which no
     // mirror keeps panel by panel: then the planes of the quadrilaterals they pair into.
-    let mut planes = symmetry::detect_mirrors(&local, DETECT_TOLERANCE);
+    let cyclic_used = sol.symmetry.as_ref().map(|s| CyclicSymmetry {
+        order: s.order,
+        origin: DVec3::from_array(s.origin) - centre,
+        axis: DVec3::from_array(s.axis),
+        tolerance: DETECT_TOLERANCE,
+    });
+    let mut planes = symmetry::detect_mirrors_with(&local, DETECT_TOLERANCE, cyclic_used.as_ref());
     if planes.is_empty() && local.panels.iter().any(|p| p.n_nodes == 3) {
         let rc = match recombined {
             Some(rc) => Some(rc),

@@ -665,6 +665,20 @@ fn is_mirror(
 /// The planes are reported by [`crate::problem::solve`] but not yet used to reduce the solve:
 /// the block-circulant path uses the cyclic symmetry only.
 pub fn detect_mirrors(mesh: &Mesh, tolerance: f64) -> Vec<MirrorPlane> {
+    detect_mirrors_with(mesh, tolerance, None)
+}
+
+/// [`detect_mirrors`] on a mesh whose cyclic symmetry `cyclic` is already verified: a verified
+/// mirror plane through its axis brings the other `N - 1` (the planes at multiples of `pi / N`
+/// about the axis from it: the composition of a reflection and a rotation by `2 pi k / N` is the
+/// reflection in the plane turned by `pi k / N`; the dihedral group, Armstrong, *Groups and
+/// Symmetry*, 1988, ch. 5) without verifying them panel by panel, and a candidate parallel to a
+/// plane already found is not verified again. Same planes, fewer checks.
+pub fn detect_mirrors_with(
+    mesh: &Mesh,
+    tolerance: f64,
+    cyclic: Option<&CyclicSymmetry>,
+) -> Vec<MirrorPlane> {
     if !(tolerance.is_finite() && tolerance > 0.0 && tolerance < 0.1) {
         return Vec::new();
     }
@@ -762,17 +776,34 @@ pub fn detect_mirrors(mesh: &Mesh, tolerance: f64) -> Vec<MirrorPlane> {
         if !tried.insert([key.x as i64, key.y as i64, key.z as i64]) {
             continue;
         }
+        // The same plane found from a slightly different candidate (round-off): once.
+        let known = |planes: &[MirrorPlane], m: DVec3| {
+            planes.iter().any(|p| p.normal.cross(m).length() < 1e-6)
+        };
+        if known(&planes, nrm) {
+            continue;
+        }
         let id = tried.len() as u32;
         if is_mirror(mesh, &grid, &centroids, tol, c0, nrm, &mut stamp, id) {
-            // The same plane found from a slightly different candidate (round-off): once.
-            if !planes
-                .iter()
-                .any(|p: &MirrorPlane| p.normal.cross(nrm).length() < 1e-6)
-            {
-                planes.push(MirrorPlane {
-                    point: c0,
-                    normal: nrm,
-                });
+            planes.push(MirrorPlane {
+                point: c0,
+                normal: nrm,
+            });
+            // Its images under the cyclic symmetry, when the plane holds the axis.
+            if let Some(cy) = cyclic {
+                let u = cy.axis.normalize_or_zero();
+                let on_axis = (c0 - cy.origin).cross(u).length() <= 4.0 * tol;
+                if cy.order >= 2 && u != DVec3::ZERO && nrm.dot(u).abs() < 1e-9 && on_axis {
+                    for k in 1..cy.order {
+                        let m = canonical_normal(rotate(nrm, u, PI * k as f64 / cy.order as f64));
+                        if !known(&planes, m) {
+                            planes.push(MirrorPlane {
+                                point: c0,
+                                normal: m,
+                            });
+                        }
+                    }
+                }
             }
         }
     }

@@ -244,3 +244,29 @@ fn detection_time_on_twenty_thousand_panels() {
         t.elapsed().as_secs_f64()
     );
 }
+
+/// With the mesh's verified cyclic symmetry, the planes through its axis follow from one of
+/// them (the dihedral group): the same planes as the plain search, each verified panel by panel.
+#[test]
+fn cyclic_shortcut_finds_the_same_planes() {
+    use paramass_bem::mesh::generate::sphere_latlong;
+    use paramass_bem::symmetry::{detect_cyclic, detect_mirrors_with};
+    for (nt, np) in [(32, 64), (12, 30)] {
+        let mesh = sphere_latlong(1.0, nt, np).unwrap();
+        let cy = detect_cyclic(&mesh, DETECT_TOLERANCE, 720).expect("cyclic");
+        let plain = detect_mirrors(&mesh, DETECT_TOLERANCE);
+        let fast = detect_mirrors_with(&mesh, DETECT_TOLERANCE, Some(&cy));
+        println!(
+            "{nt}x{np}: order {}, {} planes plain, {} with the shortcut",
+            cy.order,
+            plain.len(),
+            fast.len()
+        );
+        assert_eq!(plain.len(), fast.len());
+        assert!(plain.len() > np as usize / 2, "{}", plain.len());
+        for p in &plain {
+            assert!(has(&fast, p.point, p.normal), "{p:?}");
+        }
+        assert_unit(&fast);
+    }
+}
