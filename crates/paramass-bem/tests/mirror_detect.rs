@@ -263,7 +263,7 @@ fn cyclic_shortcut_finds_the_same_planes() {
             fast.len()
         );
         assert_eq!(plain.len(), fast.len());
-        assert!(plain.len() > np as usize / 2, "{}", plain.len());
+        assert!(plain.len() > np / 2, "{}", plain.len());
         for p in &plain {
             assert!(has(&fast, p.point, p.normal), "{p:?}");
         }
