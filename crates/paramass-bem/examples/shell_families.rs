@@ -53,8 +53,8 @@ fn main() {
                         .unwrap();
                         if std::env::var("TIMES").is_ok() {
                             extra = format!(
-                                " TIMES assembly {:.2} solve {:.2} faceting {:.2} tris {} unknowns {}",
-                                s.assembly_time_s, s.solve_time_s, s.faceting_time_s, s.triangles, s.unknowns
+                                " TIMES assembly {:.2} solve {:.2} faceting {:.2} tris {} unknowns {} creases {}",
+                                s.assembly_time_s, s.solve_time_s, s.faceting_time_s, s.triangles, s.unknowns, s.measures.crease_edges
                             );
                         }
                         if std::env::var("EST").is_ok() {

@@ -214,6 +214,13 @@ pub fn error_estimate(
     })
 }
 
+/// The number of interior edges of a sheet mesh that the faceting correction keeps sharp
+/// (creases and seams, `facet::SEAM_RATIO`), after splitting quadrilaterals as the solver does.
+pub fn sheet_creases(mesh: &Mesh) -> usize {
+    let (tris, _, _) = build(mesh, Basis::EdgeWeighted, None);
+    facet::corner_normals(&tris, mesh.vertices.len()).1
+}
+
 /// Turning angle (degrees) above which a free-edge vertex is a corner.
 pub const RIM_CORNER_DEG: f64 = 30.0;
 
@@ -629,6 +636,8 @@ pub struct MeshMeasures {
     pub edge_grading: f64,
     /// Smallest angle of a triangle, degrees.
     pub min_angle_deg: f64,
+    /// Interior edges kept sharp by the faceting correction (seams, `facet::SEAM_RATIO`).
+    pub crease_edges: usize,
 }
 
 /// The ranges of [`MeshMeasures`] over the meshes on which [`error_estimate`] was measured
@@ -641,6 +650,7 @@ pub const SURVEYED: MeshMeasures = MeshMeasures {
     edge_h: 0.124,
     edge_grading: 11.1,
     min_angle_deg: 0.38,
+    crease_edges: 0,
 };
 
 /// What is wrong with a sheet mesh for this solver, as sentences: each measure outside the
@@ -665,6 +675,12 @@ pub fn measure_warnings(m: &MeshMeasures) -> Vec<String> {
         w.push(format!(
             "coarse free edge: its mean segment is {:.3} sqrt(area) (the error estimate was measured up to {:.3}, about 500 panels on a disk); refine the mesh, at least at the free edge",
             m.edge_h, SURVEYED.edge_h
+        ));
+    }
+    if m.crease_edges > SURVEYED.crease_edges {
+        w.push(format!(
+            "creased sheet: {} interior edges where the sheet kinks (seams) are kept sharp by the faceting correction; the error estimate was measured on smooth sheets: on a 20-gore canopy the translations and tilts agreed within it under refinement, the rotation about the axis (which only the seams and bulges make) did not (2 % change from 10 800 to 23 400 panels)",
+            m.crease_edges
         ));
     }
     if m.facet > SURVEYED.facet {
@@ -744,6 +760,7 @@ fn mesh_measures(tris: &[Tri], mesh: &Mesh) -> MeshMeasures {
         edge_h: edge_len / area.sqrt(),
         edge_grading: grading,
         min_angle_deg: min_angle,
+        crease_edges: 0,
     }
 }
 
@@ -1060,7 +1077,7 @@ pub fn solve_galerkin(
     let x = spd_solve(a, nd, &b)?;
     let solve_time_s = t1.elapsed().as_secs_f64();
     let t2 = std::time::Instant::now();
-    let (faceting, flat) = facet::faceting_change(
+    let (faceting, flat, creases) = facet::faceting_change(
         tris,
         mesh.vertices.len(),
         &x,
@@ -1078,7 +1095,7 @@ pub fn solve_galerkin(
         rho,
         reference_point,
         opts,
-        (faceting, flat),
+        (faceting, flat, creases),
         [assembly_time_s, solve_time_s, faceting_time_s],
         needed,
     ))
@@ -1205,7 +1222,7 @@ impl Prepared {
         rho: f64,
         reference_point: DVec3,
         opts: &GalerkinOptions,
-        (faceting, flat): ([[f64; 6]; 6], [[f64; 6]; 6]),
+        (faceting, flat, creases): ([[f64; 6]; 6], [[f64; 6]; 6], usize),
         [assembly_time_s, solve_time_s, faceting_time_s]: [f64; 3],
         memory_bytes: u64,
     ) -> GalerkinSolution {
@@ -1269,7 +1286,10 @@ impl Prepared {
             rim,
             faceting,
             faceting_flat_energy: std::array::from_fn(|j| flat[j][j]),
-            measures: mesh_measures(tris, mesh),
+            measures: MeshMeasures {
+                crease_edges: creases,
+                ..mesh_measures(tris, mesh)
+            },
             free_edges: self.free_edges,
             assembly_time_s,
             solve_time_s,

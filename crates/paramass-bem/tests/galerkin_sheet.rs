@@ -259,11 +259,52 @@ fn mesh_warnings_name_what_is_outside_the_survey() {
         edge_h: 0.05,
         edge_grading: 30.0,
         min_angle_deg: 0.1,
+        crease_edges: 12,
     };
     let w = galerkin::measure_warnings(&bad);
-    assert_eq!(w.len(), 3, "{w:?}");
+    assert_eq!(w.len(), 4, "{w:?}");
     assert!(w[0].starts_with("slivers: the smallest triangle angle is 0.10 deg"));
     assert!(w[1].starts_with("badly graded free edge"));
-    assert!(w[2].starts_with("coarsely faceted sheet"));
+    assert!(w[2].starts_with("creased sheet: 12 interior edges"));
+    assert!(w[3].starts_with("coarsely faceted sheet"));
     assert!(galerkin::measure_warnings(&galerkin::SURVEYED).is_empty());
+}
+
+/// The seam rule of the faceting correction (`galerkin::sheet_creases`) marks no edge of a
+/// smooth sheet: none on the 66 survey meshes (6 sheets x 11 families) at about 500 and 1000
+/// panels (also none at 3000, measured 2026-12-16 with the `shell_families` example), so the
+/// survey's results are those of the plain quadric normals. A sheet folded along a line is found.
+#[test]
+fn smooth_survey_sheets_have_no_seams_and_a_folded_one_has() {
+    for target in [500, 1000] {
+        for (name, sheet) in sheets() {
+            for family in Family::ALL {
+                let mesh = sheet_mesh(sheet, family, target, 11).unwrap();
+                let c = galerkin::sheet_creases(&mesh);
+                assert_eq!(c, 0, "{name} {family:?} {target}: {c} seams");
+            }
+        }
+    }
+    // A square sheet folded by 20 degrees along y = 0 (a seam of the kind of a gored canopy's),
+    // 20 x 20 quadrilaterals: its 20 interior fold edges, less the one at each free edge end.
+    let n = 20usize;
+    let fold = 20f64.to_radians() / 2.0;
+    let mut v = Vec::new();
+    for i in 0..=n {
+        for j in 0..=n {
+            let y = -1.0 + 2.0 * i as f64 / n as f64;
+            let z = -1.0 + 2.0 * j as f64 / n as f64;
+            v.push(DVec3::new(y.abs() * fold.tan(), y, z));
+        }
+    }
+    let mut f = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            let a = i * (n + 1) + j;
+            f.push(vec![a, a + n + 1, a + n + 2, a + 1]);
+        }
+    }
+    let mesh = paramass_bem::Mesh::new(v, &f).unwrap();
+    let c = galerkin::sheet_creases(&mesh);
+    assert!((n - 4..=n).contains(&c), "{c} fold edges found");
 }

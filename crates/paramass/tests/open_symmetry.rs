@@ -513,3 +513,30 @@ fn symmetry_of_a_gored_canopy_stl_is_detected_and_used() {
         }
     }
 }
+
+/// The seams of the 20-gore canopy of `paramass canopy --d0 1 --gores 20 --resolution 30`
+/// (about 17 degrees between gores at any resolution) are found by the Galerkin sheet's seam
+/// rule and kept sharp by its faceting correction (`galerkin::sheet_creases`). Measured
+/// 2026-12-16: with the seams rounded off, lambda55 changed +0.062 % from 10 800 to 23 400
+/// panels (about 0.09 % error at 10 800 against its estimate of 0.068 %); with them kept sharp
+/// +0.025 %, lambda11 -0.005 %, lambda22 -0.007 %.
+#[test]
+fn gored_canopy_seams_are_found() {
+    let canopy = InflatedCanopy {
+        nominal_diameter_m: 1.0,
+        dp_over_d0: 0.7,
+        height_ratio: 0.8,
+        vent_ratio: 0.0,
+    };
+    let gored = GoredCanopy {
+        gores: 20,
+        bulge: 0.2,
+        panels_per_gore: 9,
+    };
+    let mesh = surface_mesh(&canopy, &gored, 60);
+    let c = paramass_bem::galerkin::sheet_creases(&mesh);
+    // 20 seams of 60 meridian edges each; the ones at the skirt are left out, and near the apex
+    // the gores are too narrow for a seam to stand out.
+    println!("{c} seam edges of 1200");
+    assert!((900..=1200).contains(&c), "{c}");
+}

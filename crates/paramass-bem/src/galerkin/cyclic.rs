@@ -414,7 +414,7 @@ pub fn solve_galerkin_cyclic(
     }
     let solve_time_s = t1.elapsed().as_secs_f64();
     let t2 = std::time::Instant::now();
-    let (fr, flat_r) = facet::faceting_change(
+    let (fr, flat_r, creases) = facet::faceting_change(
         tris,
         mesh.vertices.len(),
         &x,
@@ -456,7 +456,7 @@ pub fn solve_galerkin_cyclic(
         rho,
         reference_point,
         opts,
-        (faceting, flat),
+        (faceting, flat, creases),
         [assembly_time_s, solve_time_s, faceting_time_s],
         needed,
     );

@@ -149,23 +149,186 @@ fn mode_point(e: &Eval, c: &[[f64; 6]; 3], a: f64) -> ModePoint {
     }
 }
 
-/// Vertex normals of the smooth surface through the mesh ([`crate::mesh::normals`]).
-fn vertex_normals(nv: usize, tris: &[Tri]) -> Vec<DVec3> {
-    let mut pos = vec![DVec3::ZERO; nv];
+/// A crease of a sheet: an interior edge whose two triangles' normals differ by more than
+/// [`CREASE_DEG`](crate::mesh::normals::CREASE_DEG), or, away from the free edge, by more than
+/// [`SEAM_MIN_DEG`] with a bend (the angle over the two centroids' distance across the edge,
+/// an estimate of the normal curvature across it) above [`SEAM_RATIO`] times the largest bend
+/// across the other edges of the two triangles (diagonals of split quadrilaterals, which may be
+/// flat at any resolution, give no reference). The second rule finds the
+/// seams of a gored canopy (about 17 degrees between gores whose panels meet at 1-4 degrees
+/// inside; a seam's angle does not fall with refinement, so its bend grows like `1 / h`), while on
+/// a smooth sheet the bends of neighbouring edges are alike. Checked: no edge of the 66 survey
+/// meshes of `mesh::families` (6 sheets x 11 families, seed 11) at about 500, 1000 and 3000
+/// panels is a crease by it (tests `galerkin_sheet.rs`); the 20-gore canopy of `paramass canopy
+/// --gores 20` has its seams found (crates/paramass/tests/open_symmetry.rs). Edges at the free
+/// edge are left out because the triangles there have too few interior neighbours to compare
+/// with (the last seam edge at the skirt is kept smooth).
+pub const SEAM_RATIO: f64 = 3.0;
+/// See [`SEAM_RATIO`], degrees.
+pub const SEAM_MIN_DEG: f64 = 4.0;
+
+/// The vertex normal at each corner of each triangle, of the smooth surface through the
+/// vertices on the triangle's own side of any crease ([`SEAM_RATIO`]): the mesh is cut along
+/// its creases (each crease vertex split into one copy per side) and the quadric normals of
+/// [`crate::mesh::normals`] are fitted on the cut mesh, so that the faceting change neither
+/// rounds a seam off nor takes a seam's kink for curvature. Also returns the number of creased
+/// edges.
+pub(super) fn corner_normals(tris: &[Tri], nv: usize) -> (Vec<[DVec3; 3]>, usize) {
+    use std::collections::{HashMap, HashSet};
+    let key = |a: usize, b: usize| (a.min(b), a.max(b));
+    let mut edges: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
+    for (i, t) in tris.iter().enumerate() {
+        for k in 0..3 {
+            edges
+                .entry(key(t.vid[k], t.vid[(k + 1) % 3]))
+                .or_default()
+                .push(i);
+        }
+    }
+    let angle = |e: &(usize, usize)| -> Option<f64> {
+        match edges.get(e).map(|v| &v[..]) {
+            Some([i, j]) => Some(tris[*i].n.angle_between(tris[*j].n)),
+            _ => None,
+        }
+    };
+    let mut vpos = vec![DVec3::ZERO; nv];
+    for t in tris {
+        for k in 0..3 {
+            vpos[t.vid[k]] = t.v[k];
+        }
+    }
+    let pos_of = |v: usize| vpos[v];
+    // The normal curvature across an edge: its angle over the distance between the centroids
+    // (none for the diagonal of a split quadrilateral, which may be flat at any resolution).
+    let bend = |e: &(usize, usize)| -> Option<f64> {
+        match edges.get(e).map(|v| &v[..]) {
+            Some([i, j]) if tris[*i].panel != tris[*j].panel => {
+                // the centroids' distance across the edge (not along it)
+                let t = (pos_of(e.1) - pos_of(e.0)).normalize_or_zero();
+                let dc = tris[*j].centroid - tris[*i].centroid;
+                let d = (dc - t * dc.dot(t)).length();
+                (d > 0.0).then(|| tris[*i].n.angle_between(tris[*j].n) / d)
+            }
+            _ => None,
+        }
+    };
+    let (hard, soft) = (
+        crate::mesh::normals::CREASE_DEG.to_radians(),
+        SEAM_MIN_DEG.to_radians(),
+    );
+    // Vertices on the free edge: edges there are not taken for seams (the triangles along a
+    // free edge have too few interior neighbours to compare with).
+    let mut on_free = vec![false; nv];
+    for (&(a, b), ts) in &edges {
+        if ts.len() == 1 {
+            on_free[a] = true;
+            on_free[b] = true;
+        }
+    }
+    let mut crease: HashSet<(usize, usize)> = HashSet::new();
+    for e in edges.keys() {
+        let Some(th) = angle(e) else { continue };
+        if th <= soft || (th <= hard && (on_free[e.0] || on_free[e.1])) {
+            continue;
+        }
+        let others: Vec<f64> = edges[e]
+            .iter()
+            .flat_map(|&i| (0..3).map(move |k| (i, k)))
+            .map(|(i, k)| key(tris[i].vid[k], tris[i].vid[(k + 1) % 3]))
+            .filter(|f| f != e)
+            .filter_map(|f| bend(&f))
+            .collect();
+        let largest = others.iter().fold(0.0f64, |a, &b| a.max(b));
+        let seam = !others.is_empty() && bend(e).is_some_and(|b| b > SEAM_RATIO * largest);
+        if th > hard || seam {
+            crease.insert(*e);
+        }
+    }
+    // Cut along the creases: the corners of a vertex's fan joined across non-crease edges keep
+    // one id; each further side gets a new one.
+    let mut corner_id: Vec<[usize; 3]> = tris.iter().map(|t| t.vid).collect();
+    let mut pos: Vec<DVec3> = vec![DVec3::ZERO; nv];
     for t in tris {
         for k in 0..3 {
             pos[t.vid[k]] = t.v[k];
         }
     }
-    crate::mesh::normals::quadric_vertex_normals(
+    if !crease.is_empty() {
+        let mut fan: Vec<Vec<usize>> = vec![Vec::new(); nv];
+        for &(a, b) in &crease {
+            for v in [a, b] {
+                if fan[v].is_empty() {
+                    fan[v].push(usize::MAX);
+                }
+            }
+        }
+        for (i, t) in tris.iter().enumerate() {
+            for &v in &t.vid {
+                if !fan[v].is_empty() {
+                    fan[v].push(i);
+                }
+            }
+        }
+        for v in 0..nv {
+            if fan[v].is_empty() {
+                continue;
+            }
+            let members = &fan[v][1..];
+            let mut side: HashMap<usize, usize> = HashMap::new();
+            let mut sides = 0;
+            for &start in members {
+                if side.contains_key(&start) {
+                    continue;
+                }
+                let id = if sides == 0 {
+                    v
+                } else {
+                    pos.push(pos[v]);
+                    pos.len() - 1
+                };
+                sides += 1;
+                side.insert(start, id);
+                let mut stack = vec![start];
+                while let Some(c) = stack.pop() {
+                    for &w in &tris[c].vid {
+                        let e = key(v, w);
+                        if w == v || crease.contains(&e) {
+                            continue;
+                        }
+                        for &d in &edges[&e] {
+                            if let std::collections::hash_map::Entry::Vacant(x) = side.entry(d) {
+                                x.insert(id);
+                                stack.push(d);
+                            }
+                        }
+                    }
+                }
+            }
+            for (&t, &id) in &side {
+                let k = tris[t].vid.iter().position(|&x| x == v).unwrap_or(0);
+                corner_id[t][k] = id;
+            }
+        }
+    }
+    let normals = crate::mesh::normals::quadric_vertex_normals(
         &pos,
-        tris.iter().map(|t| (&t.vid[..], t.n, t.area)),
+        tris.iter()
+            .zip(&corner_id)
+            .map(|(t, ids)| (&ids[..], t.n, t.area)),
+    );
+    (
+        corner_id
+            .iter()
+            .map(|ids| ids.map(|i| normals[i]))
+            .collect(),
+        crease.len(),
     )
 }
 
 /// The first-order change of the 6x6 matrix from the flat triangles to the curved surface
-/// through the vertices (module docs), for the solved coefficients `x` (unknowns x 6), and the
-/// flat-geometry energy `rho E` (6 x 6) by the same quadrature.
+/// through the vertices (module docs), for the solved coefficients `x` (unknowns x 6), the
+/// flat-geometry energy `rho E` (6 x 6) by the same quadrature, and the number of crease edges
+/// kept sharp ([`corner_normals`]).
 ///
 /// `rows`: `None` sums every pair of triangles (each unordered pair once, doubled); `Some(r)`
 /// sums only the ordered pairs whose first triangle is in `r` (one triangle of each orbit of a
@@ -180,14 +343,14 @@ pub(super) fn faceting_change(
     rho: f64,
     reference_point: DVec3,
     rows: Option<&[usize]>,
-) -> ([[f64; 6]; 6], [[f64; 6]; 6]) {
-    let normals = vertex_normals(nv, tris);
+) -> ([[f64; 6]; 6], [[f64; 6]; 6], usize) {
+    let (corner, creases) = corner_normals(tris, nv);
     let curved: Vec<Curved> = tris
         .iter()
-        .map(|t| Curved {
+        .enumerate()
+        .map(|(ti, t)| Curved {
             lift: std::array::from_fn(|k| {
-                let (a, b) = (t.vid[k], t.vid[(k + 1) % 3]);
-                let (na, nb) = (normals[a], normals[b]);
+                let (na, nb) = (corner[ti][k], corner[ti][(k + 1) % 3]);
                 let nm = (na + nb).normalize_or_zero();
                 nm * crate::mesh::normals::edge_sagitta(t.v[k], t.v[(k + 1) % 3], na, nb)
             }),
@@ -197,7 +360,7 @@ pub(super) fn faceting_change(
         .iter()
         .all(|c| c.lift.iter().all(|d| d.length_squared() == 0.0))
     {
-        return ([[0.0; 6]; 6], [[0.0; 6]; 6]);
+        return ([[0.0; 6]; 6], [[0.0; 6]; 6], creases);
     }
     let coef: Vec<[[f64; 6]; 3]> = tris.iter().map(|t| coeffs(t, x)).collect();
     // Points of each triangle (the assembly's far rule) and the load term.
@@ -361,6 +524,7 @@ pub(super) fn faceting_change(
             })
         }),
         std::array::from_fn(|j| std::array::from_fn(|k| rho * de[6 + j][k] * inv4pi)),
+        creases,
     )
 }
 
