@@ -263,7 +263,7 @@ def added_mass(
     free edges the Galerkin doublet sheet, solved in the harmonics of a detected cyclic
     symmetry when there is one), ``closed`` or ``open``; ``method`` ``direct`` or ``source`` (closed
     bodies); ``solver`` ``auto``, ``lu`` or ``gmres``; ``symmetry`` ``auto`` (detect a cyclic
-    symmetry of an open sheet) or ``none``; ``merge`` merges near-duplicate vertices as the
+    symmetry and solve in its harmonics) or ``none``; ``merge`` merges near-duplicate vertices as the
     file readers do; ``memory_limit_bytes`` caps the planned memory.
 
     Returns ``(matrix, report)``: the 6x6 float64 matrix (order surge, sway, heave, roll,

@@ -161,13 +161,15 @@ def test_open_shell_and_symmetry(cli, tmp_path: Path) -> None:
 
 
 def test_ctrl_c_stops_a_long_solve() -> None:
-    v, faces = uv_sphere(1.0, 64, 128)  # 8192 panels: seconds of assembly
+    # 8192 panels: seconds of dense assembly (its cyclic symmetry would solve it in harmonics in
+    # a fraction of a second, so the symmetry is switched off)
+    v, faces = uv_sphere(1.0, 64, 128)
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     t0 = time.perf_counter()
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            paramass.added_mass(v, faces)
+            paramass.added_mass(v, faces, symmetry="none")
     finally:
         timer.cancel()
     assert time.perf_counter() - t0 < 3.0
