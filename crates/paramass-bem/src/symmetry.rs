@@ -87,6 +87,34 @@ pub struct SectorOrdering {
     pub rotated: Vec<usize>,
 }
 
+/// The harmonics of an `N`-fold symmetry: the roots of unity `w^g = exp(2 pi i g / N)`,
+/// `g = 0 .. N - 1`, and the weight `w_1` of harmonic 1 in the real reconstruction
+/// `x_g = X_0 + w_1 Re(w^g X_1)` of data carried by the harmonics 0 and +-1: 2 (harmonic -1 is
+/// the conjugate of +1 for real data), 1 for `N = 2` (harmonic 1 is real, its own conjugate).
+/// Shared by the three solvers in harmonics (constant doublets here, [`crate::galerkin`],
+/// [`crate::formulation::cyclic`]).
+pub(crate) fn harmonic_roots(order: usize) -> (Vec<c64>, f64) {
+    let w = (0..order)
+        .map(|g| {
+            let (s, c) = (2.0 * PI * g as f64 / order as f64).sin_cos();
+            c64::new(c, s)
+        })
+        .collect();
+    (w, if order == 2 { 1.0 } else { 2.0 })
+}
+
+/// The rotations `R_g` by `2 pi g / N` about `axis` (`g = 0 .. N - 1`), each as the images of
+/// the unit vectors (its columns).
+pub(crate) fn rotation_columns(axis: DVec3, order: usize) -> Vec<[DVec3; 3]> {
+    let u = axis.normalize_or_zero();
+    (0..order)
+        .map(|g| {
+            let a = 2.0 * PI * g as f64 / order as f64;
+            [DVec3::X, DVec3::Y, DVec3::Z].map(|e| rotate(e, u, a))
+        })
+        .collect()
+}
+
 /// Rotation by `angle` about the unit axis `u` (Rodrigues' formula).
 pub(crate) fn rotate(v: DVec3, u: DVec3, angle: f64) -> DVec3 {
     let (s, c) = angle.sin_cos();
@@ -405,12 +433,7 @@ pub fn solve_open_symmetric(
         .flatten()
         .map(|&p| mesh.panel_points(p))
         .collect();
-    let w: Vec<c64> = (0..big_n)
-        .map(|d| {
-            let t = 2.0 * PI * d as f64 / big_n as f64;
-            c64::new(t.cos(), t.sin())
-        })
-        .collect();
+    let (w, w1) = harmonic_roots(big_n);
 
     // C_0 = sum_d B_d (real) and C_1 = sum_d B_d w^d, assembled row by row from the first block
     // row without storing it.
@@ -451,8 +474,6 @@ pub fn solve_open_symmetric(
             .sum::<c64>()
             * inv_n
     });
-    // Harmonic k pairs with -k unless 2k = 0 mod N: weight 2 for k = 1 when N > 2.
-    let w1 = if big_n == 2 { 1.0 } else { 2.0 };
     // Guard: the RHS must be exactly its harmonics 0 and +-1.
     let mut worst = 0.0f64;
     let mut scale = 0.0f64;

@@ -44,7 +44,6 @@
 //! the factorisations, `O(m^2 + n)` memory
 //! ([`crate::symmetry::memory_estimate_symmetric`]).
 
-use std::f64::consts::PI;
 use std::sync::atomic::AtomicUsize;
 use std::time::Instant;
 
@@ -61,7 +60,8 @@ use crate::kernel::{FarTable, KPanel};
 use crate::mesh::Mesh;
 use crate::solve::{self, ComplexLu, DenseLu, SolveError, SolverUsed};
 use crate::symmetry::{
-    memory_estimate_symmetric, rotate, sector_ordering, CyclicSymmetry, SectorOrdering,
+    harmonic_roots, memory_estimate_symmetric, rotation_columns, sector_ordering, CyclicSymmetry,
+    SectorOrdering,
 };
 
 /// The harmonics 0 and 1 of the orbits of a [`SectorOrdering`].
@@ -78,20 +78,12 @@ struct Harmonics<'a> {
 impl<'a> Harmonics<'a> {
     fn new(ord: &'a SectorOrdering) -> Self {
         let big_n = ord.symmetry.order;
-        let u = ord.symmetry.axis.normalize_or_zero();
-        let angle = |g: usize| 2.0 * PI * g as f64 / big_n as f64;
+        let (w, w1) = harmonic_roots(big_n);
         Harmonics {
             ord,
-            w: (0..big_n)
-                .map(|g| {
-                    let (s, c) = angle(g).sin_cos();
-                    c64::new(c, s)
-                })
-                .collect(),
-            w1: if big_n == 2 { 1.0 } else { 2.0 },
-            r: (0..big_n)
-                .map(|g| [DVec3::X, DVec3::Y, DVec3::Z].map(|e| rotate(e, u, angle(g))))
-                .collect(),
+            w,
+            w1,
+            r: rotation_columns(ord.symmetry.axis, big_n),
         }
     }
 

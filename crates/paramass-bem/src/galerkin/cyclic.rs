@@ -33,7 +33,7 @@
 
 use super::*;
 use crate::mesh::PointGrid;
-use crate::symmetry::{nearest, rotate, CyclicSymmetry};
+use crate::symmetry::{harmonic_roots, nearest, rotate, rotation_columns, CyclicSymmetry};
 use faer::c64;
 
 /// The orbits of the vertices and triangles of a sheet under a cyclic symmetry.
@@ -274,12 +274,7 @@ pub fn solve_galerkin_cyclic(
     let t0 = std::time::Instant::now();
     let orb = orbits(tris, prep.nd, &sigma, big_n).map_err(not_symmetric)?;
     let (mf, m0) = (orb.free, orb.free + orb.axis);
-    let w: Vec<c64> = (0..big_n)
-        .map(|d| {
-            let t = 2.0 * PI * d as f64 / big_n as f64;
-            c64::new(t.cos(), t.sin())
-        })
-        .collect();
+    let (w, w1) = harmonic_roots(big_n);
     // G_0 (m0 x m0, real) and G_1 (mf x mf, complex) from the representatives' rows.
     let mut g0 = vec![0.0f64; m0 * m0];
     let mut g1 = vec![c64::new(0.0, 0.0); mf * mf];
@@ -372,7 +367,6 @@ pub fn solve_galerkin_cyclic(
             }
         }
     }
-    let w1 = if big_n == 2 { 1.0 } else { 2.0 };
     // Guard: the loads must be their harmonics 0 and +-1 (normals that follow the rotation).
     let (mut worst, mut scale) = (0.0f64, 0.0f64);
     for (d, &(r, s)) in orb.label.iter().enumerate() {
@@ -464,30 +458,16 @@ pub fn solve_galerkin_cyclic(
     Ok(sol)
 }
 
-/// `sum_t Q_t F Q_t^T`, `Q_t = diag(R_t, R_t)`, `R_t` the rotation by `2 pi t / N` about `axis`.
+/// `sum_t Q_t F Q_t^T`, `Q_t = diag(R_t, R_t)`, `R_t` the rotation by `2 pi t / N` about `axis`:
+/// each term is `F` in axes turned by `R_t^T` ([`AddedMass::rotate`]).
 fn rotation_sum(f: &[[f64; 6]; 6], axis: DVec3, big_n: usize) -> [[f64; 6]; 6] {
-    let u = axis.normalize_or_zero();
+    let m = AddedMass::from_matrix(*f);
     let mut out = [[0.0; 6]; 6];
-    for t in 0..big_n {
-        let a = 2.0 * PI * t as f64 / big_n as f64;
-        let cols = [DVec3::X, DVec3::Y, DVec3::Z].map(|e| rotate(e, u, a));
-        let mut q = [[0.0; 6]; 6];
-        for (c, col) in cols.iter().enumerate() {
-            for (r, v) in col.to_array().iter().enumerate() {
-                q[r][c] = *v;
-                q[3 + r][3 + c] = *v;
-            }
-        }
-        for (i, row) in out.iter_mut().enumerate() {
-            for (j, o) in row.iter_mut().enumerate() {
-                let mut s = 0.0;
-                for a in 0..6 {
-                    for b in 0..6 {
-                        s += q[i][a] * f[a][b] * q[j][b];
-                    }
-                }
-                *o += s;
-            }
+    for cols in rotation_columns(axis, big_n) {
+        // `rotate(q)` gives `diag(q, q)^T M diag(q, q)`; `q = R_t^T` has the columns as rows.
+        let t = m.rotate(cols.map(|c| c.to_array())).m;
+        for (o, v) in out.iter_mut().flatten().zip(t.iter().flatten()) {
+            *o += v;
         }
     }
     out
