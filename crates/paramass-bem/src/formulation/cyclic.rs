@@ -255,15 +255,7 @@ pub fn solve_closed_cyclic(
     opts: &Options,
     sym: &CyclicSymmetry,
 ) -> Result<Solution, BemError> {
-    if !(opts.rho > 0.0 && opts.rho.is_finite()) {
-        return Err(BemError::Invalid(format!(
-            "density must be positive and finite, got {}",
-            opts.rho
-        )));
-    }
-    if !opts.reference_point.is_finite() {
-        return Err(BemError::Invalid("reference point is not finite".into()));
-    }
+    super::check_density_and_point(opts)?;
     if opts.formulation != Formulation::Direct {
         return Err(BemError::Invalid(
             "the block-circulant closed-body solver is for the direct formulation only".into(),

@@ -338,7 +338,9 @@ fn report_progress(progress: Option<Progress>, done: &AtomicUsize, n: usize) {
 /// inconsistently oriented or inverted meshes and degenerate or duplicate panels are errors
 /// (nothing is reoriented here). Then the memory estimate is checked against
 /// `opts.memory_limit` (or `MemAvailable`).
-pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
+/// The density (positive, finite) and the reference point (finite) of `opts`, or the error
+/// naming the bad one.
+pub(crate) fn check_density_and_point(opts: &Options) -> Result<(), BemError> {
     if !(opts.rho > 0.0 && opts.rho.is_finite()) {
         return Err(BemError::Invalid(format!(
             "density must be positive and finite, got {}",
@@ -348,6 +350,11 @@ pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
     if !opts.reference_point.is_finite() {
         return Err(BemError::Invalid("reference point is not finite".into()));
     }
+    Ok(())
+}
+
+pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
+    check_density_and_point(opts)?;
     mesh.validate_closed()?;
     let n = mesh.len();
     let (used, need) = plan(n, opts);
