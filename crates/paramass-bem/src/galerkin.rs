@@ -764,18 +764,12 @@ fn mesh_measures(tris: &[Tri], mesh: &Mesh) -> MeshMeasures {
     }
 }
 
-/// Unknown index of each mesh vertex (as in [`build`]).
-fn dofs_of_vertices(mesh: &Mesh, tris: &[Tri]) -> Vec<usize> {
-    let mut dof = vec![usize::MAX; mesh.vertices.len()];
+/// Unknown index of each of the `nv` mesh vertices (as in [`build`]; `usize::MAX`: none).
+fn dofs_of_vertices(nv: usize, tris: &[Tri]) -> Vec<usize> {
+    let mut dof = vec![usize::MAX; nv];
     for t in tris {
         for k in 0..3 {
-            // find the vertex index by position match in the source panel
-            let p = &mesh.panels[t.panel];
-            for &vi in p.node_slice() {
-                if mesh.vertices[vi] == t.v[k] {
-                    dof[vi] = t.dof[k];
-                }
-            }
+            dof[t.vid[k]] = t.dof[k];
         }
     }
     dof
@@ -1229,7 +1223,13 @@ impl Prepared {
         let (tris, nd, basis) = (&self.tris, self.nd, self.basis);
         let mut m = [[0.0; 6]; 6];
         let rim = if basis == Basis::EdgeWeighted && opts.rim_correction {
-            rim_correction(mesh, tris, &dofs_of_vertices(mesh, tris), x, rho)
+            rim_correction(
+                mesh,
+                tris,
+                &dofs_of_vertices(mesh.vertices.len(), tris),
+                x,
+                rho,
+            )
         } else {
             RimCorrection::default()
         };

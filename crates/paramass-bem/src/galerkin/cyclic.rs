@@ -136,12 +136,7 @@ fn symmetric_diagonals(mesh: &Mesh, sigma: &[usize], big_n: usize) -> Result<Vec
 /// triangles do not follow it.
 fn orbits(tris: &[Tri], nd: usize, sigma: &[usize], big_n: usize) -> Result<Orbits, String> {
     let nv = sigma.len();
-    let mut dof_of = vec![usize::MAX; nv];
-    for t in tris {
-        for k in 0..3 {
-            dof_of[t.vid[k]] = t.dof[k];
-        }
-    }
+    let dof_of = dofs_of_vertices(nv, tris);
     for v in 0..nv {
         if sigma[v] != usize::MAX && (dof_of[v] == usize::MAX) != (dof_of[sigma[v]] == usize::MAX) {
             return Err(format!(

@@ -254,26 +254,20 @@ pub(super) fn corner_normals(tris: &[Tri], nv: usize) -> (Vec<[DVec3; 3]>, usize
         }
     }
     if !crease.is_empty() {
+        // The triangles around each crease vertex.
         let mut fan: Vec<Vec<usize>> = vec![Vec::new(); nv];
-        for &(a, b) in &crease {
-            for v in [a, b] {
-                if fan[v].is_empty() {
-                    fan[v].push(usize::MAX);
-                }
-            }
-        }
+        let on_crease: HashSet<usize> = crease.iter().flat_map(|&(a, b)| [a, b]).collect();
         for (i, t) in tris.iter().enumerate() {
             for &v in &t.vid {
-                if !fan[v].is_empty() {
+                if on_crease.contains(&v) {
                     fan[v].push(i);
                 }
             }
         }
-        for v in 0..nv {
-            if fan[v].is_empty() {
+        for (v, members) in fan.iter().enumerate() {
+            if members.is_empty() {
                 continue;
             }
-            let members = &fan[v][1..];
             let mut side: HashMap<usize, usize> = HashMap::new();
             let mut sides = 0;
             for &start in members {
