@@ -473,10 +473,12 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
             // The triangles do not follow the symmetry (or it was given wrongly): the dense
             // Galerkin sheet when it fits, else the circulant constant doublets.
             Err(OpenShellError::Invalid(why)) => {
-                let fits = galerkin::memory_estimate(nv, 2 * n)
-                    <= opts
-                        .memory_limit
-                        .unwrap_or_else(|| solve::memory_budget().bytes);
+                let fits = solve::check_memory(
+                    "the dense Galerkin sheet",
+                    galerkin::memory_estimate(nv, 2 * n),
+                    opts.memory_limit,
+                )
+                .is_ok();
                 if fits {
                     warnings.push(format!(
                         "{}-fold cyclic symmetry found, but not usable by the Galerkin sheet ({why}): solved without it",
