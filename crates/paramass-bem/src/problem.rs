@@ -544,14 +544,12 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
             };
             let mut closed_warnings = Vec::new();
             let (s, cyclic) = solve_closed_symmetric(&local, &o, sym, opts, &mut closed_warnings)?;
-            let about = |m: [[f64; 6]; 6]| AddedMass::from_matrix(m).transfer(r).m;
             let size = (mesh.area() / (4.0 * std::f64::consts::PI)).sqrt();
             // The corrected direct method's estimate about the reference point.
             let direct_estimate = |d: &formulation::Solution| {
                 d.corrections.map(|c| {
                     formulation::error_estimate(
                         &d.added_mass.transfer(r).m,
-                        &about(c.discretisation),
                         c.gap_fraction,
                         &c.crease_fraction,
                         size,

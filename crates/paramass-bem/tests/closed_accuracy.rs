@@ -7,8 +7,8 @@
 use glam::DVec3;
 use paramass_bem::convergence::observed_order_scalar;
 use paramass_bem::formulation::{
-    error_estimate, ESTIMATE_CREASE_SHARE, ESTIMATE_DISCRETISATION_SHARE, ESTIMATE_FLOOR,
-    ESTIMATE_GAP_SHARE, SURVEYED_MAX_TURN_DEG,
+    error_estimate, ESTIMATE_CREASE_SHARE, ESTIMATE_FLOOR, ESTIMATE_GAP_SHARE,
+    SURVEYED_MAX_TURN_DEG,
 };
 use paramass_bem::mesh::families::ellipsoid_diagonal;
 use paramass_bem::mesh::generate::*;
@@ -138,52 +138,65 @@ fn cube_sphere(n: usize, axes: DVec3) -> Mesh {
 }
 
 #[test]
-fn capytaine_spheres_worst_mode() {
+fn capytaine_spheres_every_mode() {
     // Capytaine 3.0.0 (direct method, its `mesh_sphere` with resolution (32, 64) and (44, 88),
     // identical meshes), measured on this machine 2026-12-16: surge -0.0457 % / +0.0040 %,
-    // heave -0.1928 % / -0.0776 %: worst mode 0.193 % and 0.078 %.
+    // heave -0.1928 % / -0.0776 %. Ours, measured 2026-12-16: surge +3.5e-6 / +1.8e-6, heave
+    // +1.7e-5 / +8.1e-6 (relative).
     let one = DVec3::ONE;
-    for (nt, np, capy_worst, bound) in [(32, 64, 1.93e-3, 1.1e-3), (44, 88, 7.8e-4, 5.5e-4)] {
+    for (nt, np, capy) in [(32, 64, [4.57e-4, 1.928e-3]), (44, 88, [4.0e-5, 7.76e-4])] {
         let m = sphere_latlong(1.0, nt, np).unwrap();
         let plain = solve_closed(&m, &opts(false)).unwrap();
         let cor = solve_closed(&m, &opts(true)).unwrap();
+        let e = errors(&cor.added_mass.m, one);
         let (wp, wc) = (
             worst(&plain.added_mass.m, one),
             worst(&cor.added_mass.m, one),
         );
-        println!("{nt}x{np}: plain worst {wp:.5}, corrected {wc:.5}, Capytaine {capy_worst}");
-        assert!(wc < bound && wc < capy_worst, "{nt}x{np}: {wc}");
-        assert!(
-            wp > 2.0 * wc,
-            "{nt}x{np}: the corrections should help: {wp} -> {wc}"
-        );
+        println!("{nt}x{np}: plain worst {wp:.3e}, corrected {e:?}, Capytaine {capy:?}");
+        // Surge and sway (the latitude-longitude axis is z), then heave.
+        for (i, err) in e {
+            let c = if i < 2 { capy[0] } else { capy[1] };
+            assert!(
+                err.abs() < c && err.abs() < 5e-5,
+                "{nt}x{np} mode {i}: {err}"
+            );
+        }
+        assert!(wp > 20.0 * wc, "{nt}x{np}: {wp} -> {wc}");
     }
 }
 
 #[test]
-fn corrected_direct_method_converges_at_second_order() {
-    // Latitude-longitude spheres, h halved twice: observed order of the worst-mode error.
-    let one = DVec3::ONE;
-    let e: Vec<f64> = [(12, 24), (24, 48), (48, 96)]
+fn corrected_direct_method_converges_at_third_order_or_faster() {
+    // A 2:1 oblate spheroid (latitude-longitude quads), h halved twice: the worst mode is the
+    // roll about an equatorial axis. Measured 2026-12-16: -6.9e-2, -2.7e-3, -2.2e-4 (orders
+    // 4.6 and 3.6 against the exact value; 4.7 from the three values alone).
+    let obl = DVec3::new(1.0, 1.0, 0.5);
+    let ex = ellipsoid_diagonal(obl.to_array());
+    let v: Vec<f64> = [(12, 24), (24, 48), (48, 96)]
         .iter()
         .map(|&(a, b)| {
-            let m = sphere_latlong(1.0, a, b).unwrap();
-            errors(&solve_closed(&m, &opts(true)).unwrap().added_mass.m, one)[0].1
+            let m = ellipsoid_latlong(obl, a, b, Axis::Z).unwrap();
+            solve_closed(&m, &opts(true)).unwrap().added_mass.m[3][3]
         })
         .collect();
-    // Self-convergence order of the three values (h = 4, 2, 1); the errors against the exact
-    // value must shrink too.
-    let p = observed_order_scalar([4.0, 2.0, 1.0], [e[0], e[1], e[2]]).unwrap();
-    println!("errors {e:?}, order {p}");
-    assert!(e[2].abs() < e[1].abs() && e[1].abs() < e[0].abs());
-    assert!((1.7..2.4).contains(&p), "order {p}");
+    let e: Vec<f64> = v.iter().map(|x| x / ex[3] - 1.0).collect();
+    let p = observed_order_scalar([4.0, 2.0, 1.0], [v[0], v[1], v[2]]).unwrap();
+    println!("errors {e:?}, self-convergence order {p}");
+    for k in 0..2 {
+        let q = (e[k] / e[k + 1]).abs().log2();
+        assert!(q > 3.0, "order against the exact value {q} at step {k}");
+    }
+    assert!((3.0..5.5).contains(&p), "order {p}");
 }
 
 #[test]
-fn faceting_change_of_an_icosphere_is_its_volume_deficit() {
-    // For a sphere, a uniform outward shift g changes the translational added mass by
-    // 3 g / a = dV / V (d/da of (2/3) pi a^3). An icosphere's gap is nearly uniform, and its
-    // volume deficit is known exactly from the mesh.
+fn gap_of_an_icosphere_is_its_volume_deficit() {
+    // The gap volume between the flat panels and the smooth surface through the vertices is an
+    // icosphere's volume deficit, known exactly from the mesh. The flux part of the correction,
+    // -rho sum V g . v, is for a sphere in surge (grad_S phi = -(1/2)(e_x - n n_x)) half the
+    // gap weighted by 1 - n_x^2, whose mean is 2/3: (V_gap / 3) / (V / 2) = (2/3) deficit of
+    // lambda11 = rho V / 2 when the gap is nearly uniform, as on an icosphere.
     let m = icosphere(1.0, 10).unwrap();
     let s = solve_closed(&m, &opts(true)).unwrap();
     let c = s.corrections.unwrap();
@@ -191,12 +204,12 @@ fn faceting_change_of_an_icosphere_is_its_volume_deficit() {
     let deficit = (v - m.signed_volume()) / v;
     let f = c.faceting[0][0] / ellipsoid_diagonal([1.0; 3])[0];
     println!(
-        "deficit {deficit}, gap volume {}, F/lambda {f}",
+        "deficit {deficit}, gap volume {}, flux/lambda {f}",
         c.gap_volume / v
     );
     assert!((c.gap_volume / v / deficit - 1.0).abs() < 0.03);
-    assert!((f / deficit - 1.0).abs() < 0.05);
-    // A box is flat between its edges: no faceting change.
+    assert!((f / (2.0 / 3.0 * deficit) - 1.0).abs() < 0.05);
+    // A box is flat between its edges: no lift, no gap.
     let b = box_mesh(DVec3::new(2.0, 1.0, 1.0), 8).unwrap();
     let cb = solve_closed(&b, &opts(true)).unwrap().corrections.unwrap();
     assert!(cb.max_turn.0 < 1e-9 && cb.gap_volume.abs() < 1e-12 && cb.gap_fraction.abs() < 1e-12);
@@ -210,7 +223,7 @@ fn unsigned_gap_of_a_torus_does_not_cancel() {
     // on the inner half (measured 2026-12-16 at 48 x 24 quads: signed gap 0.558, unsigned 0.611,
     // 9.7 % more), so the signed gap partly cancels; the unsigned one
     // (formulation::Corrections::gap_fraction) does not. On a convex body the two are equal.
-    use paramass_bem::formulation::facet::faceting_change;
+    use paramass_bem::formulation::facet::faceting_measures;
     let (nu, nv) = (48, 24);
     let tau = std::f64::consts::TAU;
     let mut v = Vec::new();
@@ -236,14 +249,14 @@ fn unsigned_gap_of_a_torus_does_not_cancel() {
         torus = Mesh::new(v, &faces).unwrap();
     }
     let zero = |m: &Mesh| vec![[0.0; 6]; m.len()];
-    let t = faceting_change(&torus, &zero(&torus), 1.0, DVec3::ZERO);
+    let t = faceting_measures(&torus, &zero(&torus), DVec3::ZERO);
     println!(
         "torus: gap {:.4e}, unsigned {:.4e}",
         t.gap_volume, t.unsigned_gap_volume
     );
     assert!(t.gap_volume > 0.0 && t.unsigned_gap_volume > 1.05 * t.gap_volume);
     let ico = icosphere(1.0, 8).unwrap();
-    let c = faceting_change(&ico, &zero(&ico), 1.0, DVec3::ZERO);
+    let c = faceting_measures(&ico, &zero(&ico), DVec3::ZERO);
     assert!((c.unsigned_gap_volume / c.gap_volume - 1.0).abs() < 1e-12);
 }
 
@@ -270,13 +283,7 @@ fn survey(cases: &[Case]) -> (usize, usize, f64, Vec<String>) {
             continue;
         }
         let size = (c.mesh.area() / (4.0 * std::f64::consts::PI)).sqrt();
-        let est = error_estimate(
-            &s.added_mass.m,
-            &k.discretisation,
-            k.gap_fraction,
-            &k.crease_fraction,
-            size,
-        );
+        let est = error_estimate(&s.added_mass.m, k.gap_fraction, &k.crease_fraction, size);
         for (i, e) in errors(&s.added_mass.m, c.axes) {
             total += 1;
             let t = e.abs();
@@ -284,14 +291,13 @@ fn survey(cases: &[Case]) -> (usize, usize, f64, Vec<String>) {
             let terms = [
                 ESTIMATE_FLOOR,
                 ESTIMATE_GAP_SHARE * k.gap_fraction,
-                ESTIMATE_DISCRETISATION_SHARE
-                    * (k.discretisation[i][i] / s.added_mass.m[i][i]).abs(),
+                (k.discretisation[i][i] / s.added_mass.m[i][i]).abs(),
                 ESTIMATE_CREASE_SHARE * k.crease_fraction[i],
             ];
             println!(
                 concat!(
                     "{:<24} mode {}: true {:.3e}, estimate {:.3e} ({:.2}x) = floor {:.1e}",
-                    " + gap {:.3e} + discretisation {:.3e} + crease {:.1e}"
+                    " + gap {:.3e} + crease {:.1e} (correction {:.3e})"
                 ),
                 c.name,
                 i,
@@ -300,8 +306,8 @@ fn survey(cases: &[Case]) -> (usize, usize, f64, Vec<String>) {
                 est[i] / t,
                 terms[0],
                 terms[1],
-                terms[2],
-                terms[3]
+                terms[3],
+                terms[2]
             );
             if est[i] >= t {
                 covered += 1;
@@ -389,10 +395,11 @@ fn error_estimate_on_its_calibration_survey() {
     let (covered, total, over, warned) = survey(&cases);
     println!("calibration: {covered}/{total} covered, largest over-estimate {over:.2}x, warned {warned:?}");
     assert_eq!(warned, ["prolate4 ll 24x48", "prolate4 ll 32x64"]);
-    // Measured 2026-12-16: 100 of 103 covered (97.1 %; the misses lambda66 of the 3:2:1
-    // ellipsoid at 1152, 1280 and 2048 panels); largest over-estimate 4.05x (lambda55 of the
-    // 3:2:1 latitude-longitude ellipsoid at 1152 panels, 0.065 % true). The requirement: at
-    // least 95 % covered, at most 5x over where the true error is above 0.05 %.
+    // Measured 2026-12-16: 101 of 103 covered (98.1 %; the misses lambda44 and lambda55 of the
+    // 2:1 oblate latitude-longitude spheroid at 1152 panels, 0.27 % true, 0.19 % estimated);
+    // largest over-estimate 3.7x (the surge of the icosahedral 2:1 prolate spheroid at 1280
+    // panels, 0.05 % true). The requirement: at least 95 % covered, at most 5x over where the
+    // true error is above 0.05 %.
     assert!(covered as f64 >= 0.95 * total as f64, "{covered}/{total}");
     assert!(over <= 5.0, "{over}");
 }
@@ -438,10 +445,9 @@ fn error_estimate_on_meshes_not_used_to_choose_it() {
     ));
     let (covered, total, over, warned) = survey(&cases);
     println!("validation: {covered}/{total} covered, largest over-estimate {over:.2}x, warned {warned:?}");
-    // VALIDATION: meshes not used to choose the estimate's constants. Measured 2026-12-16: 67
-    // of 69 covered (97.1 %; the misses lambda55 and lambda66 of the split-triangle 2:1 prolate
-    // spheroid at 1520 panels, 0.355 % true, 0.316 % estimated); largest over-estimate 4.39x
-    // (lambda55 of the 1:1:1/3 oblate spheroid at 1280 panels). The 3:2:1 cube-sphere at 600
+    // VALIDATION: meshes not used to choose the estimate's constants. Measured 2026-12-16: 69
+    // of 69 covered; largest over-estimate 3.0x (lambda55 of the split-triangle 2:1 prolate
+    // spheroid at 800 panels, 0.07 % true). The 3:2:1 cube-sphere at 600
     // panels, whose thin ends meet at more than 30 degrees (treated as creases), is warned and
     // left out. The requirement, as on the calibration set: at least 95 % covered, at most 5x.
     assert_eq!(warned, ["ell321 cube 10"]);
@@ -460,13 +466,7 @@ fn error_estimate_covers_a_box() {
         let s = solve_closed(&m, &opts(true)).unwrap();
         let k = s.corrections.unwrap();
         let l = (m.area() / (4.0 * std::f64::consts::PI)).sqrt();
-        let e = error_estimate(
-            &s.added_mass.m,
-            &k.discretisation,
-            k.gap_fraction,
-            &k.crease_fraction,
-            l,
-        );
+        let e = error_estimate(&s.added_mass.m, k.gap_fraction, &k.crease_fraction, l);
         (std::array::from_fn(|i| s.added_mass.m[i][i]), e)
     };
     let (d32, e32) = diag(32);

@@ -72,8 +72,9 @@ fn matrix_agreement(mesh: &Mesh, sym: &CyclicSymmetry) -> (f64, f64) {
 /// its representative rows, relative to the largest residual.
 fn defect_agreement(mesh: &Mesh, sym: &CyclicSymmetry, phi: &[[f64; 6]]) -> f64 {
     let ord = paramass_bem::symmetry::sector_ordering(mesh, sym).unwrap();
-    let all = defect(mesh, phi);
-    let reps = defect_rows(mesh, phi, &ord.sector[0]);
+    let ff = paramass_bem::kernel::FarField::default();
+    let all = defect(mesh, phi, sym.origin, &ff);
+    let reps = defect_rows(mesh, phi, &ord.sector[0], sym.origin, &ff);
     let mut worst = 0.0f64;
     for (g, row) in ord.sector.iter().enumerate() {
         for (i, &p) in row.iter().enumerate() {
@@ -100,7 +101,6 @@ fn estimate(s: &Solution, mesh: &Mesh) -> [f64; 6] {
     let c = s.corrections.unwrap();
     formulation::error_estimate(
         &s.added_mass.m,
-        &c.discretisation,
         c.gap_fraction,
         &c.crease_fraction,
         (mesh.area() / (4.0 * PI)).sqrt(),

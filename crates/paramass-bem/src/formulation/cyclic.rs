@@ -34,8 +34,8 @@
 //! The potentials are then moved to the reference point (exact, [`transfer_modes`]: the defect
 //! and its correction are linear in the modes and their constant part lives in the rotations,
 //! which the move keeps) and finished on the whole mesh like the dense solve
-//! (`finish_direct`: the reconstructed integration of [`defect`] and the faceting
-//! change of [`super::facet`], both `O(n)` per-panel stencils). The result equals
+//! (`finish_direct`: the integration over the smooth surface of [`defect`], `O(n)` per-panel
+//! stencils). The result equals
 //! [`super::solve_closed`] on the same mesh up to round-off and the symmetry tolerance of the
 //! mesh (the tests check the matrix entries to `1e-8` of the largest and the added mass to
 //! `1e-9`).
@@ -350,7 +350,7 @@ pub fn solve_closed_cyclic(
     let mut phi = f.solve(&h, &rhs)?;
     // The defect at the representatives, its correction with the same factorisations.
     let mut correction = if opts.corrections {
-        let r = defect::defect_rows(mesh, &phi, &ord.sector[0]);
+        let r = defect::defect_rows(mesh, &phi, &ord.sector[0], origin, &opts.far_field);
         let neg: Vec<[f64; 6]> = r.iter().map(|v| v.map(|x| -x)).collect();
         Some(f.solve(&h, &neg)?)
     } else {

@@ -1,52 +1,92 @@
-//! Defect correction of the constant-panel direct method: the discretisation error of the
-//! piecewise-constant potential on the flat panels, computed and removed.
+//! Defect correction of the constant-panel direct method towards the smooth surface through
+//! the mesh's vertices: the discretisation error of the piecewise-constant potential and the
+//! faceting error of the flat panels, computed together and removed.
 //!
 //! # Why
 //! The direct method with constant panels and centroid collocation
-//! ([`super::Formulation::Direct`]) converges at second order on the polyhedron of its panels,
-//! with an error of the opposite sign to the faceting error (the polyhedron's own added mass
-//! is below the smooth body's). On a 2048-panel latitude-longitude sphere the two are about
-//! +0.25 % and -0.36 % of the surge value and largely cancel; neither is small. This module
-//! removes the first, [`super::facet`] the second.
+//! ([`super::Formulation::Direct`]) converges at second order, with two errors of that order and
+//! opposite sign: the potential's discretisation on the panels and the faceting (the
+//! polyhedron's own added mass is below the smooth body's). On a 2048-panel
+//! latitude-longitude sphere they are about +0.25 % and -0.36 % of the surge value. A correction
+//! towards the polyhedron (a quadratic reconstruction on the flat panels) recovers only about
+//! 60 % of the first, at every resolution and on quadrilaterals and triangles alike (measured
+//! against the polyhedron's own value, by subdividing its flat panels 4 and 16 times and
+//! extrapolating): the polyhedron's flow is singular at every panel edge, the potential
+//! growing like `r^(pi / alpha)` with `alpha = pi + theta` the fluid-side angle (Batchelor, *An
+//! Introduction to Fluid Dynamics*, sec. 6.5), a kink of order `theta ~ h` that no smooth
+//! reconstruction follows. The smooth body has no such edges, so the correction targets it
+//! directly and the faceting is part of the defect.
 //!
 //! # Method (defect correction; Stetter 1978, "The defect correction principle and
 //! discretization methods", *Numer. Math.* 29; Atkinson 1997, *The Numerical Solution of
 //! Integral Equations of the Second Kind*, sec. 6.4)
-//! The potential is reconstructed on each panel `j` as the quadratic
-//! `phi_j + g_j . xi + 1/2 xi^T H_j xi` (`xi = y - c_j` in the panel's plane), fitted by least
-//! squares to the centroid values of the panels sharing a vertex with `j` on the same side of
-//! any crease ([`crate::mesh::normals::CREASE_DEG`]); with fewer than five it stays constant. The rotational
-//! modes' normal velocity `n . (e x (y - x_ref))` is linear on a flat panel:
-//! `sigma_j + a_j . xi`, `a_j = n_j x e`. The direct equation with these functions instead of
-//! constants differs from the discrete one by the defect
+//! * **Surface.** Each flat panel is lifted along its normal by the sagitta field `w`: zero at
+//!   the vertices, the edge sagittas `s_e` of the smooth surface through them
+//!   ([`super::facet::panel_sagittas`], from the vertex normals) at the edge midpoints,
+//!   interpolated by the mid-edge functions of the 6-node triangle, `4 l_a l_b`, and of the
+//!   8-node quadrilateral, `(1 - u^2)(1 -+ v) / 2` and `(1 +- u)(1 - v^2) / 2` (Zienkiewicz &
+//!   Taylor, *The Finite Element Method* vol. 1, sec. 8.8). This is exact for a quadratic
+//!   surface. Panels along a crease keep their side's normals, so a flat face stays flat.
+//! * **Potential.** It is reconstructed on each panel `j` as the quadratic
+//!   `phi_j + g_j . xi + 1/2 xi^T H_j xi` (`xi = y - c_j` in the panel's plane), fitted by least
+//!   squares to the values of the panels sharing a vertex with `j` on the same side of any crease
+//!   ([`crate::mesh::normals::CREASE_DEG`]); with fewer than five it stays constant. It is
+//!   carried to the lifted panel along the normal.
+//! * **Equation.** The direct equation of the smooth surface at the lifted centroids
+//!   `x~_i = c_i + w(c_i) n_i`, in the form whose constant solution is exact (as the discrete
+//!   matrix's rows, [`super::direct_row`]):
+//!   `phi_i + sum_j integral_Sj (phi - phi_i) K(x~_i, y) dS - sum_j integral_Sj (v . n) G dS = 0`
+//!   over the lifted panels `S_j`, with the exact normal velocity `v . n` of each mode on them
+//!   (`G = -1 / (4 pi r)`, `K = dG/dn_y`). Its value for the reconstruction, less the discrete
+//!   equation at `c_i` (zero for the discrete solution), is the defect `r_i`; the corrected
+//!   potential is `phi - A^-1 r` with the factorised matrix `A` of the discrete system (one
+//!   step: a second changes the result by about 1e-3 of the correction).
+//! * **Added mass.** `lambda_ij = -rho integral_S phi_j v_i . n dS` over the lifted panels: the
+//!   flat panels' integral of the quadratic,
+//!   `-rho sum_k [A_k phi_j n_i + 1/2 (H : M_k) n_i + g . (M_k a_ik)]`
+//!   (`M_k = integral_k xi xi^T dS`; the first moment vanishes about the area centroid;
+//!   `v_i . n = n_i + a_ik . xi` on a flat panel), plus the flux of `phi_j v_i` out of the gap
+//!   volumes between the flat and the lifted panels, `-rho sum_k V_k g_k . v_i(c_k)`
+//!   (`div v_i = 0`; `V_k = integral_k w dS = (A_k / 3) sum_e s_e` for both panel types; the
+//!   side walls between neighbouring gap volumes cancel).
 //!
-//! `r_i = sum_j integral_j q_j K(x_i, y) dS - sum_j integral_j (a_j . xi) G(x_i, y) dS`,
+//! # Integrals of the defect
+//! * **Near panels** (centroids closer than [`NEAR_RATIO`] diameters, and the panel itself): on
+//!   the lifted panel, fanned from its lifted centroid into triangles each split into `4^L`
+//!   ([`SUB_LEVELS`]): a degree-4 rule (Dunavant 1985, 6 points) on the curved pieces farther
+//!   than two of their sizes from `x~_i`, the exact flat-triangle integrals of the closer ones
+//!   (the function at their centroid). The lifted panels of neighbours, lifted along different
+//!   normals, leave slivers of order `h^3` between them; the walls of each panel's gap volume
+//!   (between each straight edge and its lifted curve, 4 x 2 Gauss-Legendre points) are added
+//!   so that each near panel's contribution equals the one the far rule below approximates
+//!   (its gap volume's divergence integral); without them the sum would depend on where the
+//!   near field ends, by the walls on its boundary. Less the discrete equation's terms of the
+//!   panel, taken exact at `c_i`.
+//! * **Far panels**: on the flat panel at `c_i`, the second-moment expansion of the quadratic's
+//!   non-constant part, `integral q K = 1/2 (H : M) K(c) + g . (M grad_y K(c))` and
+//!   `integral (a . xi) G = a . (M grad_y G(c))`; the move of the collocation point,
+//!   `w_i n_i . grad_x` of the panel's one-point doublet and source terms; the gap volume as a
+//!   dipole, `V_j (g_j - v(c_j)) . grad_y G(c)` (divergence theorem on the volume between the
+//!   flat and the lifted panel: `div((phi - phi_i) grad G) = grad phi . grad G`,
+//!   `div(v G) = v . grad G`); and where the discrete matrix used the one-point rule
+//!   ([`crate::kernel::FarField::one_point`]), its error for the constant strengths,
+//!   `1/2 M : grad grad` of `K` and `G` (without it the result scatters by about 5e-5 with the
+//!   resolution). The next terms are `O((d/R)^2)` smaller.
 //!
-//! `q_j` the non-constant part of the reconstruction, `K = dG/dn_y`. The corrected potential
-//! is `phi + A^-1 (-r)` with the factorised matrix `A` of the discrete system (one step; a
-//! second changes the matrix by `O(h^4)`). The added mass then integrates the reconstruction:
-//! `lambda_ij = -rho sum_k [A_k phi_j n_i + 1/2 (H : M_k) n_i + g . (M_k a_ik)]`,
-//! `M_k = integral_k xi xi^T dS` (the first moment vanishes about the area centroid).
-//!
-//! # Integrals
-//! * Panels nearer than [`NEAR_RATIO`] diameters: each fan triangle split into `4^L` triangles
-//!   ([`SUB_LEVELS`]), the exact constant-strength integral of each (solid angle, and `1/r` by
-//!   [`crate::kernel`]) times the function at its centroid.
-//! * Farther panels: the second-moment expansion `integral q K = 1/2 (H : M) K(c) +
-//!   g . (M grad_y K(c))`, and `integral (a . xi) G = a . (M grad_y G(c))`; the next terms
-//!   are `O((d/R)^2)` smaller.
-//! * The panel's own integral: zero for the doublet (flat panel), subdivided for the source.
+//! The change is of order `h^2`; what it leaves converges faster (order 2.5-4 measured, see
+//! `tests/closed_accuracy.rs`). On a flat-faced body (a box) the lift is zero and the defect
+//! is that of the flat panels.
 
 use super::facet::mode_velocity;
-use crate::kernel::{self, KPanel};
+use crate::kernel::{self, FarField, KPanel};
 use crate::mesh::normals::{crease_vertices, solve5, CREASE_DEG};
 use crate::mesh::Mesh;
 use glam::DVec3;
 use rayon::prelude::*;
 
-/// Panels nearer than this many diameters are integrated by subdivision.
+/// Panels nearer than this many diameters are integrated on the lifted surface.
 pub const NEAR_RATIO: f64 = 2.5;
-/// Subdivision levels of a fan triangle in the near field (`4^L` sub-triangles).
+/// Subdivision levels of a fan triangle of a near panel (`4^L` pieces).
 pub const SUB_LEVELS: u32 = 1;
 
 const INV_FOUR_PI: f64 = 1.0 / (4.0 * std::f64::consts::PI);
@@ -85,10 +125,9 @@ struct PanelData {
     c: DVec3,
     n: DVec3,
     d: f64,
+    area: f64,
     /// Second moment `integral xi xi^T dS` (rows).
     m2: [DVec3; 3],
-    /// Sub-triangles of the near-field rule: vertices.
-    subs: Vec<[DVec3; 3]>,
 }
 
 fn mat_vec(m: &[DVec3; 3], v: DVec3) -> DVec3 {
@@ -98,30 +137,318 @@ fn mat_vec(m: &[DVec3; 3], v: DVec3) -> DVec3 {
 fn panel_data(mesh: &Mesh, k: usize) -> PanelData {
     let p = &mesh.panels[k];
     let (q, nn) = projected_points(mesh, k);
-    let c = p.centroid;
-    let m2 = second_moment(&q[..nn], c);
-    let mut subs = Vec::new();
-    let s = 1usize << SUB_LEVELS;
-    for t in 1..nn - 1 {
-        let (a, b, cc) = (q[0], q[t], q[t + 1]);
-        let at = |i: usize, j: usize| {
-            a + (b - a) * (i as f64 / s as f64) + (cc - a) * (j as f64 / s as f64)
+    PanelData {
+        c: p.centroid,
+        n: p.normal,
+        d: p.diameter,
+        area: p.area,
+        m2: second_moment(&q[..nn], p.centroid),
+    }
+}
+
+/// A quadrature point on a lifted panel: position, vector weight `n dS`, and the flat offset
+/// `xi` from the panel's centroid where the reconstruction is evaluated.
+#[derive(Debug, Clone, Copy)]
+struct LPoint {
+    y: DVec3,
+    nds: DVec3,
+    xi: DVec3,
+}
+
+/// One piece of a lifted panel's fan: its flat triangle through the lifted corners (the exact
+/// rule near the collocation point) and its six points on the curved surface.
+#[derive(Debug, Clone)]
+struct Piece {
+    tri: [DVec3; 3],
+    centre: DVec3,
+    size2: f64,
+    xi: DVec3,
+    points: [LPoint; 6],
+}
+
+/// What every row needs of a lifted panel: the lifted centroid, its lift and the gap volume.
+#[derive(Debug, Clone, Copy)]
+struct Lifted {
+    xt: DVec3,
+    wc: f64,
+    vol: f64,
+}
+
+/// A quadrature point with the row-independent parts of its integrand: the reconstruction
+/// `phi_rec` and the normal velocities `v . n dS` of the six modes.
+#[derive(Debug, Clone, Copy)]
+struct NPoint {
+    y: DVec3,
+    nds: DVec3,
+    f: [f64; 6],
+    vn: [f64; 6],
+}
+
+/// A piece of a [`NearPanel`]: its flat triangle with the function at its centroid (`vn` per
+/// unit area) and its curved points.
+#[derive(Debug, Clone)]
+struct NPiece {
+    tri: [DVec3; 3],
+    centre: DVec3,
+    size2: f64,
+    f: [f64; 6],
+    vn: [f64; 6],
+    points: [NPoint; 6],
+}
+
+/// A lifted panel prepared for the near-field rules of the rows it is near to.
+#[derive(Debug, Clone)]
+struct NearPanel {
+    pieces: Vec<NPiece>,
+    walls: Vec<NPoint>,
+}
+
+/// The lift of one flat panel: projected corners, edge sagittas, centroid and normal.
+struct Lift {
+    q: [DVec3; 4],
+    s: [f64; 4],
+    nn: usize,
+    c: DVec3,
+    n: DVec3,
+}
+
+impl Lift {
+    /// Parameters (barycentric for a triangle, `(u, v, 0)` on `[-1, 1]^2` for a
+    /// quadrilateral) to the flat point and its lift.
+    fn map(&self, t: [f64; 3]) -> (DVec3, f64) {
+        let (q, s) = (&self.q, &self.s);
+        if self.nn == 3 {
+            let x = q[0] * t[0] + q[1] * t[1] + q[2] * t[2];
+            let w = 4.0 * (s[0] * t[0] * t[1] + s[1] * t[1] * t[2] + s[2] * t[2] * t[0]);
+            (x, w)
+        } else {
+            let (u, v) = (t[0], t[1]);
+            let x = 0.25
+                * (q[0] * ((1.0 - u) * (1.0 - v))
+                    + q[1] * ((1.0 + u) * (1.0 - v))
+                    + q[2] * ((1.0 + u) * (1.0 + v))
+                    + q[3] * ((1.0 - u) * (1.0 + v)));
+            let w = 0.5
+                * (s[0] * (1.0 - u * u) * (1.0 - v)
+                    + s[1] * (1.0 + u) * (1.0 - v * v)
+                    + s[2] * (1.0 - u * u) * (1.0 + v)
+                    + s[3] * (1.0 - u) * (1.0 - v * v));
+            (x, w)
+        }
+    }
+
+    fn lift(&self, t: [f64; 3]) -> DVec3 {
+        let (x, w) = self.map(t);
+        x + self.n * w
+    }
+
+    /// The parameters of the area centroid (Newton on the bilinear map, in the plane).
+    fn centre(&self) -> [f64; 3] {
+        if self.nn == 3 {
+            return [1.0 / 3.0; 3];
+        }
+        let q = &self.q;
+        let e1 = self.n.any_orthonormal_vector();
+        let e2 = self.n.cross(e1);
+        let (mut u, mut v) = (0.0f64, 0.0f64);
+        for _ in 0..8 {
+            let d = self.c - self.map([u, v, 0.0]).0;
+            let xu = 0.25
+                * (-(q[0] * (1.0 - v)) + q[1] * (1.0 - v) + q[2] * (1.0 + v) - q[3] * (1.0 + v));
+            let xv = 0.25
+                * (-(q[0] * (1.0 - u)) - q[1] * (1.0 + u) + q[2] * (1.0 + u) + q[3] * (1.0 - u));
+            let (a11, a12, a21, a22) = (xu.dot(e1), xv.dot(e1), xu.dot(e2), xv.dot(e2));
+            let det = a11 * a22 - a12 * a21;
+            if !(det.abs() > 0.0) {
+                break;
+            }
+            let (b1, b2) = (d.dot(e1), d.dot(e2));
+            u += (a22 * b1 - a12 * b2) / det;
+            v += (a11 * b2 - a21 * b1) / det;
+        }
+        [u, v, 0.0]
+    }
+
+    /// A piece of the fan with parameter corners `t`.
+    fn piece(&self, t: [[f64; 3]; 3]) -> Piece {
+        // Dunavant's degree-4 rule: weights sum to 1 over the reference triangle (area 1/2).
+        const A: f64 = 0.445_948_490_915_965;
+        const C: f64 = 0.091_576_213_509_771;
+        const WA: f64 = 0.223_381_589_678_011;
+        const WC: f64 = 0.109_951_743_655_322;
+        const RULE: [([f64; 3], f64); 6] = [
+            ([A, A, 1.0 - 2.0 * A], WA),
+            ([A, 1.0 - 2.0 * A, A], WA),
+            ([1.0 - 2.0 * A, A, A], WA),
+            ([C, C, 1.0 - 2.0 * C], WC),
+            ([C, 1.0 - 2.0 * C, C], WC),
+            ([1.0 - 2.0 * C, C, C], WC),
+        ];
+        let tri = [self.lift(t[0]), self.lift(t[1]), self.lift(t[2])];
+        let at = |l: [f64; 3]| -> [f64; 3] {
+            std::array::from_fn(|r| t[0][r] * l[0] + t[1][r] * l[1] + t[2][r] * l[2])
         };
-        for i in 0..s {
-            for j in 0..s - i {
-                subs.push([at(i, j), at(i + 1, j), at(i, j + 1)]);
-                if i + j + 1 < s {
-                    subs.push([at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)]);
+        let d1: [f64; 3] = std::array::from_fn(|r| t[1][r] - t[0][r]);
+        let d2: [f64; 3] = std::array::from_fn(|r| t[2][r] - t[0][r]);
+        // Tangents by central differences (exact for the quadratic triangle; the
+        // quadrilateral's cubic terms leave 1e-8 of the step).
+        let eps = 1e-4;
+        let points = RULE.map(|(l, w)| {
+            let tp = at(l);
+            let shifted =
+                |d: &[f64; 3], e: f64| -> [f64; 3] { std::array::from_fn(|r| tp[r] + e * d[r]) };
+            let ya = (self.lift(shifted(&d1, eps)) - self.lift(shifted(&d1, -eps))) / (2.0 * eps);
+            let yb = (self.lift(shifted(&d2, eps)) - self.lift(shifted(&d2, -eps))) / (2.0 * eps);
+            let (flat, lift) = self.map(tp);
+            LPoint {
+                y: flat + self.n * lift,
+                nds: ya.cross(yb) * (0.5 * w),
+                xi: flat - self.c,
+            }
+        });
+        let size2 = (tri[1] - tri[0])
+            .length_squared()
+            .max((tri[2] - tri[0]).length_squared())
+            .max((tri[2] - tri[1]).length_squared());
+        Piece {
+            tri,
+            centre: (tri[0] + tri[1] + tri[2]) / 3.0,
+            size2,
+            xi: self.map(at([1.0 / 3.0; 3])).0 - self.c,
+            points,
+        }
+    }
+
+    /// The side walls of the gap volume: between each straight edge and its lifted curve
+    /// (height `4 s_e t (1 - t)` along the normal), outward weights, 4 x 2 Gauss-Legendre
+    /// points per edge.
+    fn walls(&self) -> Vec<LPoint> {
+        const T: [(f64, f64); 4] = [
+            (0.069_431_844_202_973_7, 0.173_927_422_568_726_9),
+            (0.330_009_478_207_571_9, 0.326_072_577_431_273_1),
+            (0.669_990_521_792_428_1, 0.326_072_577_431_273_1),
+            (0.930_568_155_797_026_3, 0.173_927_422_568_726_9),
+        ];
+        const Z: [(f64, f64); 2] = [
+            (0.211_324_865_405_187_1, 0.5),
+            (0.788_675_134_594_812_9, 0.5),
+        ];
+        let mut out = Vec::with_capacity(8 * self.nn);
+        for e in 0..self.nn {
+            if self.s[e] == 0.0 {
+                continue;
+            }
+            let (a, b) = (self.q[e], self.q[(e + 1) % self.nn]);
+            let outward = (b - a).cross(self.n);
+            for (t, wt) in T {
+                let x = a + (b - a) * t;
+                let h = 4.0 * self.s[e] * t * (1.0 - t);
+                for (z, wz) in Z {
+                    out.push(LPoint {
+                        y: x + self.n * (z * h),
+                        nds: outward * (h * wt * wz),
+                        xi: x - self.c,
+                    });
+                }
+            }
+        }
+        out
+    }
+}
+
+fn lift_of(mesh: &Mesh, k: usize, s: [f64; 4]) -> Lift {
+    let p = &mesh.panels[k];
+    let (q, nn) = projected_points(mesh, k);
+    Lift {
+        q,
+        s,
+        nn,
+        c: p.centroid,
+        n: p.normal,
+    }
+}
+
+/// The lifted centroids, lifts and gap volumes of all panels.
+fn lifted(mesh: &Mesh, sag: &[[f64; 4]]) -> Vec<Lifted> {
+    (0..mesh.len())
+        .into_par_iter()
+        .map(|k| {
+            let l = lift_of(mesh, k, sag[k]);
+            let centre = l.centre();
+            Lifted {
+                xt: l.lift(centre),
+                wc: l.map(centre).1,
+                vol: mesh.panels[k].area / 3.0 * sag[k][..l.nn].iter().sum::<f64>(),
+            }
+        })
+        .collect()
+}
+
+/// Panel `k` lifted and fanned from its lifted centroid into `4^SUB_LEVELS` pieces per fan
+/// triangle, with the reconstruction `phi_k + rec` and the modes' normal velocities (about
+/// `x_ref`) at its points.
+fn near_panel(
+    mesh: &Mesh,
+    k: usize,
+    s: [f64; 4],
+    phi: &[f64; 6],
+    rec: &[Quadratic; 6],
+    x_ref: DVec3,
+) -> NearPanel {
+    let l = lift_of(mesh, k, s);
+    let nn = l.nn;
+    let centre = l.centre();
+    let corners: [[f64; 3]; 4] = if nn == 3 {
+        [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0; 3]]
+    } else {
+        [
+            [-1.0, -1.0, 0.0],
+            [1.0, -1.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [-1.0, 1.0, 0.0],
+        ]
+    };
+    let f = |xi: DVec3| -> [f64; 6] { std::array::from_fn(|m| phi[m] + rec[m].deviation(xi)) };
+    let point = |p: &LPoint| NPoint {
+        y: p.y,
+        nds: p.nds,
+        f: f(p.xi),
+        vn: std::array::from_fn(|m| mode_velocity(m, p.y, x_ref).dot(p.nds)),
+    };
+    let sn = 1usize << SUB_LEVELS;
+    let mut pieces = Vec::with_capacity(nn * sn * sn);
+    for e in 0..nn {
+        let (a, b, cc) = (centre, corners[e], corners[(e + 1) % nn]);
+        let at = |i: usize, j: usize| -> [f64; 3] {
+            let (fi, fj) = (i as f64 / sn as f64, j as f64 / sn as f64);
+            std::array::from_fn(|r| a[r] + (b[r] - a[r]) * fi + (cc[r] - a[r]) * fj)
+        };
+        for i in 0..sn {
+            for j in 0..sn - i {
+                pieces.push(l.piece([at(i, j), at(i + 1, j), at(i, j + 1)]));
+                if i + j + 1 < sn {
+                    pieces.push(l.piece([at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)]));
                 }
             }
         }
     }
-    PanelData {
-        c,
-        n: p.normal,
-        d: p.diameter,
-        m2,
-        subs,
+    NearPanel {
+        pieces: pieces
+            .iter()
+            .map(|pc| {
+                let t = &pc.tri;
+                let nt = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero();
+                NPiece {
+                    tri: pc.tri,
+                    centre: pc.centre,
+                    size2: pc.size2,
+                    f: f(pc.xi),
+                    vn: std::array::from_fn(|m| mode_velocity(m, pc.centre, x_ref).dot(nt)),
+                    points: pc.points.map(|p| point(&p)),
+                }
+            })
+            .collect(),
+        walls: l.walls().iter().map(point).collect(),
     }
 }
 
@@ -192,149 +519,314 @@ pub fn reconstruct(mesh: &Mesh, phi: &[[f64; 6]]) -> Vec<[Quadratic; 6]> {
         .collect()
 }
 
-/// The defect `r` (module docs) of the potentials `phi` (per panel, six modes). The linear
-/// part of the rotational normal velocity does not depend on the reference point.
-pub fn defect(mesh: &Mesh, phi: &[[f64; 6]]) -> Vec<[f64; 6]> {
+/// The defect `r` (module docs) of the potentials `phi` (per panel, six modes, rotations
+/// about `x_ref`), for the discrete system assembled with `far_field`.
+pub fn defect(mesh: &Mesh, phi: &[[f64; 6]], x_ref: DVec3, far_field: &FarField) -> Vec<[f64; 6]> {
     let all: Vec<usize> = (0..mesh.len()).collect();
-    defect_rows(mesh, phi, &all)
+    defect_rows(mesh, phi, &all, x_ref, far_field)
 }
 
 /// The defect of [`defect`] at the collocation points of the panels `rows` only (in that
-/// order): the reconstruction and the far-field coefficients are built for the whole mesh
-/// (`O(n)`), then each row is one `O(n)` sweep, so `k` rows cost `O(k n)` instead of `O(n^2)`.
-/// The block-circulant direct method ([`super::cyclic`]) evaluates the representative of
-/// each orbit only. Each row is the same computation as in [`defect`].
+/// order): the reconstruction, the lifted panels and the far-field coefficients are built for
+/// the whole mesh (`O(n)`), then each row is one `O(n)` sweep, so `k` rows cost `O(k n)`
+/// instead of `O(n^2)`. The block-circulant direct method ([`super::cyclic`]) evaluates the
+/// representative of each orbit only. Each row is the same computation as in [`defect`].
 ///
 /// # Panics
 /// If an index in `rows` is not a panel of `mesh`, or `phi` has fewer entries than panels
 /// (callers pass their own ranges).
-pub fn defect_rows(mesh: &Mesh, phi: &[[f64; 6]], rows: &[usize]) -> Vec<[f64; 6]> {
+pub fn defect_rows(
+    mesh: &Mesh,
+    phi: &[[f64; 6]],
+    rows: &[usize],
+    x_ref: DVec3,
+    far_field: &FarField,
+) -> Vec<[f64; 6]> {
+    let n = mesh.len();
     let rec = reconstruct(mesh, phi);
-    let pd: Vec<PanelData> = (0..mesh.len())
+    let pd: Vec<PanelData> = (0..n)
         .into_par_iter()
         .map(|k| panel_data(mesh, k))
         .collect();
-    // a_j = n_j x e for the rotational modes.
-    let a: Vec<[DVec3; 3]> = pd
+    let sag = super::facet::panel_sagittas(mesh);
+    let lp = lifted(mesh, &sag);
+    let sigma: Vec<[f64; 6]> = pd
         .iter()
-        .map(|p| {
-            [
-                p.n.cross(DVec3::X),
-                p.n.cross(DVec3::Y),
-                p.n.cross(DVec3::Z),
-            ]
-        })
+        .map(|p| std::array::from_fn(|m| mode_velocity(m, p.c, x_ref).dot(p.n)))
         .collect();
-    let table = FarDefect::new(&pd, &rec, &a);
-    let n = mesh.len();
+    let table = FarDefect::new(&pd, &rec, &lp, phi, &sigma, x_ref, far_field);
     let near2: Vec<f64> = pd
         .iter()
         .map(|p| NEAR_RATIO * NEAR_RATIO * p.d * p.d)
         .collect();
-    rows.par_iter()
+    // The near panels of each row (one O(n) scan), and the lifted surface of those only.
+    let near: Vec<Vec<usize>> = rows
+        .par_iter()
         .map(|&i| {
             let x = pd[i].c;
-            let p1 = table.sweep(x, 0, i);
-            let p2 = table.sweep(x, i + 1, n);
+            (0..n)
+                .filter(|&j| (table.point(j) - x).length_squared() < near2[j])
+                .collect()
+        })
+        .collect();
+    let mut slot = vec![usize::MAX; n];
+    let mut needed = Vec::new();
+    for &j in near.iter().flatten() {
+        if slot[j] == usize::MAX {
+            slot[j] = needed.len();
+            needed.push(j);
+        }
+    }
+    let np: Vec<NearPanel> = needed
+        .par_iter()
+        .map(|&j| near_panel(mesh, j, sag[j], &phi[j], &rec[j], x_ref))
+        .collect();
+    let kp: Vec<KPanel> = needed.iter().map(|&j| KPanel::new(mesh, j)).collect();
+    rows.par_iter()
+        .zip(&near)
+        .map(|(&i, near)| {
+            let row = RowPoint {
+                x: pd[i].c,
+                n: pd[i].n,
+                w: lp[i].wc,
+                phi: phi[i],
+            };
+            let p1 = table.sweep(&row, 0, i);
+            let p2 = table.sweep(&row, i + 1, n);
             let mut r: [f64; 6] = std::array::from_fn(|m| p1[m] + p2[m]);
-            // Near panels (and the panel itself): the far-field terms out, the subdivided in.
-            for j in 0..n {
-                let (dx, dy, dz) = (
-                    table.c[0][j] - x.x,
-                    table.c[1][j] - x.y,
-                    table.c[2][j] - x.z,
-                );
-                if dx * dx + dy * dy + dz * dz < near2[j] {
-                    let pj = &pd[j];
-                    if j != i {
-                        let t = table.sweep(x, j, j + 1);
-                        for m in 0..6 {
-                            r[m] -= t[m];
-                        }
+            // Near panels (and the panel itself): the far-field terms out, the lifted panel in.
+            for &j in near {
+                if j != i {
+                    let t = table.sweep(&row, j, j + 1);
+                    for m in 0..6 {
+                        r[m] -= t[m];
                     }
-                    near_defect(i == j, x, pj, &rec[j], &a[j], &mut r);
                 }
+                let s = slot[j];
+                near_terms(
+                    &row,
+                    i == j,
+                    lp[i].xt,
+                    &np[s],
+                    &kp[s],
+                    &phi[j],
+                    &sigma[j],
+                    &mut r,
+                );
             }
             r
         })
         .collect()
 }
 
-/// The far-field coefficients of all panels as structure-of-arrays: per panel `j` the
-/// centroid `c`, normal `n`, and for the modes `1/2 H : M`, `(M g) . n`, `M g` (six) and `M a`
-/// (three), so that the second-moment terms of [`defect`] at a point `x`,
-/// `K(c) 1/2 H : M + grad_y K(c) . (M g) - grad_y G(c) . (M a)`, with
-/// `K = (c - x) . n / (4 pi r^3)`, `grad_y K = (n - 3 ((c - x) . n)(c - x) / r^2) / (4 pi r^3)`,
-/// `grad_y G = (c - x) / (4 pi r^3)`, are one branch-free sweep.
+/// The collocation point of a row of the defect: the flat centroid, its normal and lift, and
+/// the potentials there.
+struct RowPoint {
+    x: DVec3,
+    n: DVec3,
+    w: f64,
+    phi: [f64; 6],
+}
+
+/// The near-field terms (module docs) of one lifted panel `np` (flat panel `kp`, centroid
+/// values `phi`, normal velocities `sigma`) for the row at `row` (lifted point `xt`; `own`:
+/// the panel is the row's own): its gap walls and pieces, `(phi_rec - phi_x) K dS -
+/// (v . n) G dS`, less the discrete equation's exact constant-strength terms at `row.x`.
+#[allow(clippy::too_many_arguments)]
+fn near_terms(
+    row: &RowPoint,
+    own: bool,
+    xt: DVec3,
+    np: &NearPanel,
+    kp: &KPanel,
+    phi: &[f64; 6],
+    sigma: &[f64; 6],
+    r: &mut [f64; 6],
+) {
+    let px = &row.phi;
+    let point = |p: &NPoint, r: &mut [f64; 6]| {
+        let d = p.y - xt;
+        let r2 = d.length_squared();
+        let rl = r2.sqrt();
+        let k = d.dot(p.nds) / (r2 * rl) * INV_FOUR_PI;
+        let g = -INV_FOUR_PI / rl;
+        for m in 0..6 {
+            r[m] += k * (p.f[m] - px[m]) - g * p.vn[m];
+        }
+    };
+    for p in &np.walls {
+        point(p, r);
+    }
+    for piece in &np.pieces {
+        if (piece.centre - xt).length_squared() >= 4.0 * piece.size2 {
+            for p in &piece.points {
+                point(p, r);
+            }
+            continue;
+        }
+        // Close to the collocation point: exact flat-triangle integrals, the function at the
+        // piece's centroid (a piece with `xt` as a corner has no doublet term).
+        let t = &piece.tri;
+        let om = kernel::triangle_solid_angle(xt, t[0], t[1], t[2]) * INV_FOUR_PI;
+        let sp = kernel::source_potential_exact(&KPanel::from_points(t), xt);
+        for m in 0..6 {
+            r[m] += om * (piece.f[m] - px[m]) - sp * piece.vn[m];
+        }
+    }
+    // Less the discrete equation's constant-strength terms of the flat panel at `row.x`.
+    let d = if own {
+        0.0
+    } else {
+        kernel::doublet_potential_exact(kp, row.x)
+    };
+    let s = kernel::source_potential_exact(kp, row.x);
+    for m in 0..6 {
+        r[m] += -d * (phi[m] - px[m]) + s * sigma[m];
+    }
+}
+
+/// The far-field coefficients of all panels as structure-of-arrays (module docs): per panel
+/// `j` the centroid `c`, normal `n`, area, potentials and normal velocities; for the modes
+/// `1/2 H : M`, `(M g) . n`, `M g` (six) and `M a` (three); the gap dipoles
+/// `V (g - v(c))` (six); the second moment's trace and entries and the squared distance from
+/// which the discrete matrix used the one-point rule. So that all far terms at a point are
+/// one branch-free sweep: with `r = c - x`,
+/// `K(c) 1/2 H : M + grad_y K(c) . (M g) - grad_y G(c) . (M a)`
+/// `+ w_x n_x . grad_x [(phi_j - phi_x) A K - sigma A G] + V (g - v) . grad_y G`
+/// `+ [one point] 1/2 [(phi_j - phi_x) M : grad grad K - sigma M : grad grad G]`,
+/// `K = r . n / (4 pi r^3)`, `grad_y K = (n - 3 (r . n) r / r^2) / (4 pi r^3)`,
+/// `grad_y G = r / (4 pi r^3)`, `M : grad grad G = (tr M - 3 r.M r / r^2) / (4 pi r^3)`,
+/// `M : grad grad K = (r . n)(15 r.M r / r^2 - 3 tr M) / (4 pi r^5)` (`M n = 0`).
 struct FarDefect {
     c: [Vec<f64>; 3],
     n: [Vec<f64>; 3],
+    area: Vec<f64>,
+    phi: [Vec<f64>; 6],
+    sig: [Vec<f64>; 6],
     hm: [Vec<f64>; 6],
     mgn: [Vec<f64>; 6],
     mg: [[Vec<f64>; 3]; 6],
     ma: [[Vec<f64>; 3]; 3],
+    dip: [[Vec<f64>; 3]; 6],
+    mtr: Vec<f64>,
+    /// Second moment entries xx, xy, xz, yy, yz, zz.
+    m2: [Vec<f64>; 6],
+    far1: Vec<f64>,
 }
 
 impl FarDefect {
-    fn new(pd: &[PanelData], rec: &[[Quadratic; 6]], a: &[[DVec3; 3]]) -> FarDefect {
+    fn point(&self, j: usize) -> DVec3 {
+        DVec3::new(self.c[0][j], self.c[1][j], self.c[2][j])
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        pd: &[PanelData],
+        rec: &[[Quadratic; 6]],
+        lp: &[Lifted],
+        phi: &[[f64; 6]],
+        sigma: &[[f64; 6]],
+        x_ref: DVec3,
+        ff: &FarField,
+    ) -> FarDefect {
         let col = |f: &dyn Fn(usize) -> f64| (0..pd.len()).map(f).collect::<Vec<f64>>();
         let mgv = |j: usize, m: usize| mat_vec(&pd[j].m2, rec[j][m].g);
+        let a = |j: usize, m: usize| pd[j].n.cross(DVec3::AXES[m]);
+        let dip = |j: usize, m: usize| lp[j].vol * (rec[j][m].g - mode_velocity(m, pd[j].c, x_ref));
+        const IDX: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
         FarDefect {
             c: std::array::from_fn(|k| col(&|j| pd[j].c[k])),
             n: std::array::from_fn(|k| col(&|j| pd[j].n[k])),
+            area: col(&|j| pd[j].area),
+            phi: std::array::from_fn(|m| col(&|j| phi[j][m])),
+            sig: std::array::from_fn(|m| col(&|j| sigma[j][m])),
             hm: std::array::from_fn(|m| col(&|j| 0.5 * rec[j][m].h_dot(&pd[j].m2))),
             mgn: std::array::from_fn(|m| col(&|j| mgv(j, m).dot(pd[j].n))),
             mg: std::array::from_fn(|m| std::array::from_fn(|k| col(&|j| mgv(j, m)[k]))),
             ma: std::array::from_fn(|m| {
-                std::array::from_fn(|k| col(&|j| mat_vec(&pd[j].m2, a[j][m])[k]))
+                std::array::from_fn(|k| col(&|j| mat_vec(&pd[j].m2, a(j, m))[k]))
             }),
+            dip: std::array::from_fn(|m| std::array::from_fn(|k| col(&|j| dip(j, m)[k]))),
+            mtr: col(&|j| pd[j].m2[0].x + pd[j].m2[1].y + pd[j].m2[2].z),
+            m2: std::array::from_fn(|e| col(&|j| pd[j].m2[IDX[e].0][IDX[e].1])),
+            far1: col(&|j| (ff.one_point * pd[j].d).powi(2)),
         }
     }
 
-    /// The far-field terms of panels `lo..hi` at `x` (none of them at `x`). Compiled twice
-    /// (baseline and AVX2+FMA, chosen at run time), like the assembly's sweep.
-    fn sweep(&self, x: DVec3, lo: usize, hi: usize) -> [f64; 6] {
+    /// The far-field terms of panels `lo..hi` at the row point (none of them at it).
+    /// Compiled twice (baseline and AVX2+FMA, chosen at run time), like the assembly's sweep.
+    fn sweep(&self, row: &RowPoint, lo: usize, hi: usize) -> [f64; 6] {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2")
                 && std::arch::is_x86_feature_detected!("fma")
             {
                 // SAFETY: the CPU supports the features enabled on `sweep_avx2`.
-                return unsafe { self.sweep_avx2(x, lo, hi) };
+                return unsafe { self.sweep_avx2(row, lo, hi) };
             }
         }
-        self.sweep_body(x, lo, hi)
+        self.sweep_body(row, lo, hi)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn sweep_avx2(&self, x: DVec3, lo: usize, hi: usize) -> [f64; 6] {
-        self.sweep_body(x, lo, hi)
+    unsafe fn sweep_avx2(&self, row: &RowPoint, lo: usize, hi: usize) -> [f64; 6] {
+        self.sweep_body(row, lo, hi)
     }
 
     #[inline(always)]
     #[allow(clippy::needless_range_loop)] // structure-of-arrays indexed by j
-    fn sweep_body(&self, x: DVec3, lo: usize, hi: usize) -> [f64; 6] {
+    fn sweep_body(&self, row: &RowPoint, lo: usize, hi: usize) -> [f64; 6] {
         // Equal-length slices: no bounds checks in the loop.
         let len = hi - lo;
-        let c: [&[f64]; 3] = std::array::from_fn(|k| &self.c[k][lo..hi]);
-        let nn: [&[f64]; 3] = std::array::from_fn(|k| &self.n[k][lo..hi]);
-        let hm: [&[f64]; 6] = std::array::from_fn(|m| &self.hm[m][lo..hi]);
-        let mgn: [&[f64]; 6] = std::array::from_fn(|m| &self.mgn[m][lo..hi]);
+        let (x, nx, w, phx) = (row.x, row.n, row.w, row.phi);
+        fn s(v: &[f64], lo: usize, hi: usize) -> &[f64] {
+            &v[lo..hi]
+        }
+        let c: [&[f64]; 3] = std::array::from_fn(|k| s(&self.c[k], lo, hi));
+        let nn: [&[f64]; 3] = std::array::from_fn(|k| s(&self.n[k], lo, hi));
+        let area = s(&self.area, lo, hi);
+        let phi: [&[f64]; 6] = std::array::from_fn(|m| s(&self.phi[m], lo, hi));
+        let sig: [&[f64]; 6] = std::array::from_fn(|m| s(&self.sig[m], lo, hi));
+        let hm: [&[f64]; 6] = std::array::from_fn(|m| s(&self.hm[m], lo, hi));
+        let mgn: [&[f64]; 6] = std::array::from_fn(|m| s(&self.mgn[m], lo, hi));
         let mg: [[&[f64]; 3]; 6] =
-            std::array::from_fn(|m| std::array::from_fn(|k| &self.mg[m][k][lo..hi]));
+            std::array::from_fn(|m| std::array::from_fn(|k| s(&self.mg[m][k], lo, hi)));
         let ma: [[&[f64]; 3]; 3] =
-            std::array::from_fn(|m| std::array::from_fn(|k| &self.ma[m][k][lo..hi]));
+            std::array::from_fn(|m| std::array::from_fn(|k| s(&self.ma[m][k], lo, hi)));
+        let dip: [[&[f64]; 3]; 6] =
+            std::array::from_fn(|m| std::array::from_fn(|k| s(&self.dip[m][k], lo, hi)));
+        let mtr = s(&self.mtr, lo, hi);
+        let m2: [&[f64]; 6] = std::array::from_fn(|e| s(&self.m2[e], lo, hi));
+        let far1 = s(&self.far1, lo, hi);
         let mut acc = [0.0f64; 6];
         for j in 0..len {
             let (rx, ry, rz) = (c[0][j] - x.x, c[1][j] - x.y, c[2][j] - x.z);
-            let inv2 = 1.0 / (rx * rx + ry * ry + rz * rz);
+            let r2 = rx * rx + ry * ry + rz * rz;
+            let inv2 = 1.0 / r2;
             let inv3 = inv2 * inv2.sqrt() * INV_FOUR_PI;
             let rn = rx * nn[0][j] + ry * nn[1][j] + rz * nn[2][j];
             let t = 3.0 * rn * inv2;
+            // The collocation point's move: n_x . grad_x K and n_x . grad_x G (times -1).
+            let rnx = rx * nx.x + ry * nx.y + rz * nx.z;
+            let nxn = nx.x * nn[0][j] + nx.y * nn[1][j] + nx.z * nn[2][j];
+            let dk = w * area[j] * inv3 * (t * rnx - nxn);
+            let dg = w * area[j] * inv3 * rnx;
+            // The one-point rule's error for the constant strengths, where it was used.
+            let rmr = m2[0][j] * rx * rx
+                + m2[3][j] * ry * ry
+                + m2[5][j] * rz * rz
+                + 2.0 * (m2[1][j] * rx * ry + m2[2][j] * rx * rz + m2[4][j] * ry * rz);
+            let one = if r2 >= far1[j] { 0.5 * inv3 } else { 0.0 };
+            let ck = one * rn * inv2 * (15.0 * rmr * inv2 - 3.0 * mtr[j]);
+            let cg = one * (mtr[j] - 3.0 * rmr * inv2);
             for m in 0..6 {
                 let mgr = mg[m][0][j] * rx + mg[m][1][j] * ry + mg[m][2][j] * rz;
-                acc[m] += inv3 * (hm[m][j] * rn + mgn[m][j] - t * mgr);
+                let dr = dip[m][0][j] * rx + dip[m][1][j] * ry + dip[m][2][j] * rz;
+                let dphi = phi[m][j] - phx[m];
+                acc[m] += inv3 * (hm[m][j] * rn + mgn[m][j] - t * mgr + dr)
+                    + (dk + ck) * dphi
+                    + (dg - cg) * sig[m][j];
             }
             for m in 0..3 {
                 acc[3 + m] -= inv3 * (ma[m][0][j] * rx + ma[m][1][j] * ry + ma[m][2][j] * rz);
@@ -344,75 +836,42 @@ impl FarDefect {
     }
 }
 
-/// The near-field part of the defect of panel `pj` at `x` by subdivision (module docs);
-/// `own`: `x` is the panel's own centroid (no doublet term on a flat panel).
-fn near_defect(
-    own: bool,
-    x: DVec3,
-    pj: &PanelData,
-    rec: &[Quadratic; 6],
-    a: &[DVec3; 3],
-    r: &mut [f64; 6],
-) {
-    for sub in &pj.subs {
-        let cs = (sub[0] + sub[1] + sub[2]) / 3.0;
-        let xi = cs - pj.c;
-        if !own {
-            let k = kernel::triangle_solid_angle(x, sub[0], sub[1], sub[2]) * INV_FOUR_PI;
-            for m in 0..6 {
-                r[m] += k * rec[m].deviation(xi);
-            }
-        }
-        // Source: one point per sub-triangle beyond two of its sizes, exact closer.
-        let rs = cs - x;
-        let ds2 = (sub[1] - sub[0])
-            .length_squared()
-            .max((sub[2] - sub[0]).length_squared())
-            .max((sub[2] - sub[1]).length_squared());
-        let s = if rs.length_squared() > 4.0 * ds2 {
-            let area = 0.5 * (sub[1] - sub[0]).cross(sub[2] - sub[0]).length();
-            -area / rs.length() * INV_FOUR_PI
-        } else {
-            kernel::source_potential_exact(&KPanel::from_points(sub), x)
-        };
-        for m in 0..3 {
-            r[3 + m] -= s * a[m].dot(xi);
-        }
-    }
-}
-
-/// `lambda_ij = -rho sum_k [A_k phi_j n_i + 1/2 (H : M_k) n_i + g . (M_k a_ik)]` (module docs)
-/// for the corrected potentials.
-pub fn added_mass_reconstructed(
+/// The added mass of the corrected potentials on the smooth surface (module docs), in two
+/// parts: the flat panels' integral of the quadratic reconstruction,
+/// `-rho sum_k [A_k phi_j n_i + 1/2 (H : M_k) n_i + g . (M_k a_ik)]`, and the flux out of the
+/// gap volumes, `-rho sum_k V_k g_k^(j) . v_i(c_k)`. `lambda_ij` is their sum.
+pub fn added_mass_smooth(
     mesh: &Mesh,
     phi: &[[f64; 6]],
     rho: f64,
     x_ref: DVec3,
-) -> [[f64; 6]; 6] {
+) -> ([[f64; 6]; 6], [[f64; 6]; 6]) {
     let rec = reconstruct(mesh, phi);
-    let mut out = [[0.0; 6]; 6];
+    let sag = super::facet::panel_sagittas(mesh);
+    let mut flat = [[0.0; 6]; 6];
+    let mut gap = [[0.0; 6]; 6];
     for (k, p) in mesh.panels.iter().enumerate() {
         let (q, nn) = projected_points(mesh, k);
         let pdk = second_moment(&q[..nn], p.centroid);
+        let vol = p.area / 3.0 * sag[k][..nn].iter().sum::<f64>();
         for i in 0..6 {
             let v = mode_velocity(i, p.centroid, x_ref);
             let ni = v.dot(p.normal);
             let ai = if i < 3 {
                 DVec3::ZERO
             } else {
-                let mut e = DVec3::ZERO;
-                e[i - 3] = 1.0;
-                p.normal.cross(e)
+                p.normal.cross(DVec3::AXES[i - 3])
             };
             let mai = mat_vec(&pdk, ai);
             for j in 0..6 {
                 let q = &rec[k][j];
-                out[i][j] -=
+                flat[i][j] -=
                     rho * (p.area * phi[k][j] * ni + 0.5 * q.h_dot(&pdk) * ni + q.g.dot(mai));
+                gap[i][j] -= rho * vol * q.g.dot(v);
             }
         }
     }
-    out
+    (flat, gap)
 }
 
 /// Panel `k`'s vertices projected onto its mean plane (the geometry of the kernel's integrals).

@@ -1,50 +1,32 @@
-//! The faceting error of a closed body, computed: the first-order change of the added-mass
-//! matrix when the flat panels are replaced by the smooth surface through their vertices.
+//! The faceting of a closed mesh, measured: the sagittas of the smooth surface through the
+//! vertices above the panel edges, the volume between the panels and that surface, how far
+//! the surface turns along an edge, and the share of the flow's energy at sharp convex edges.
+//! The defect correction ([`super::defect`]) lifts the panels onto that surface; the error
+//! estimate ([`super::error_estimate`]) uses the measures.
 //!
 //! # Method
-//! For a body whose surface moves by `V_n` along the normal (out of the body into the fluid),
-//! the added mass changes by (Hadamard shape derivative of the kinetic energy)
-//!
-//! `d lambda_ij = rho integral_S [ (grad phi_i - v_i) . (grad phi_j - v_j) - v_i . v_j ] V_n dS`
-//!
-//! with `v_i` the rigid velocity field of mode `i` (`e_i` for translations, `e_(i-3) x (x - x_ref)`
-//! for rotations) and `phi_i` its potential. [Derived, docs/physics.md section 3, "Corrections of the direct method": `phi_i`
-//! minimises `F(psi) = integral_fluid |grad psi|^2 + 2 integral_S psi v_i . n dS`, whose minimum
-//! is `-lambda_ii / rho`; at fixed `psi` the first term loses `integral_S |grad psi|^2 V_n` and
-//! the second, written `2 integral_body div(psi v_i) dV` (`div v_i = 0`), gains
-//! `2 integral_S grad psi . v_i V_n`; the envelope theorem gives the formula, polarised for
-//! `i != j`. Check: a sphere of radius `a` in translation gives `d lambda / da = 2 pi rho a^2`,
-//! the derivative of `(2/3) pi rho a^3`.] Since `(grad phi - v) . n = 0` on the surface, only
-//! the surface gradient `grad_S phi` and the tangential part of `v` enter the first product.
-//!
-//! # Discretisation
-//! * `V_n` over a panel: zero at the vertices, the edge sagittas `s_e` of
-//!   [`crate::mesh::normals`] at the edge midpoints; its integral is `(A / 3) sum_e s_e` for the
-//!   6-node triangle and for the 8-node quadrilateral alike (the mid-edge shape functions
-//!   integrate to `A / 3`, the corner ones to 0 and `-A / 12` at zero corner values; Zienkiewicz
-//!   & Taylor, *The Finite Element Method* vol. 1, sec. 8.8).
-//! * `grad_S phi` at a centroid: the least-squares gradient in the panel's plane from the
-//!   potentials of the panels sharing an edge with it (first order, second on symmetric
-//!   stencils).
-//! * The integrand is taken at the centroid (one point per panel).
+//! * The smooth surface's normal at a vertex: the quadric fit of [`crate::mesh::normals`]; an
+//!   edge's sagitta `s_e` (the height of the surface above its midpoint) from its two vertex
+//!   normals, [`crate::mesh::normals::edge_sagitta`].
+//! * The gap over a panel: zero at the vertices and `s_e` at the edge midpoints, interpolated by
+//!   the 6-node triangle or the 8-node quadrilateral; its integral is `(A / 3) sum_e s_e` for
+//!   both (the mid-edge shape functions integrate to `A / 3`, the corner ones to 0 and `-A / 12`
+//!   at zero corner values; Zienkiewicz & Taylor, *The Finite Element Method* vol. 1, sec. 8.8).
 //! * Creases (panels meeting at more than [`CREASE_DEG`]) are sharp edges of the body: at a
 //!   vertex on one, each panel takes the normal of the panels on its own side, so a flat face
-//!   stays flat, and gradients are not taken across it.
-//!
-//! The change is of order `h^2` (the sagittas); the error of this estimate of the faceting error
-//! is of higher order in `h`. On a flat-faced body (a box) it is zero.
+//!   stays flat (zero sagittas).
+//! * The slip speed `|grad_S phi - v^t|` at a centroid (for the crease share): the
+//!   least-squares gradient in the panel's plane from the potentials of the panels sharing an
+//!   edge with it.
 
 use crate::mesh::normals::{crease_vertices, edge_sagitta, quadric_vertex_normals, CREASE_DEG};
 use crate::mesh::Mesh;
 use glam::DVec3;
 use rayon::prelude::*;
 
-/// The faceting change of the closed-body matrix and the volume between the panels and the
-/// smooth surface through the vertices.
+/// The faceting measures of a closed mesh (module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FacetingChange {
-    /// `d lambda_ij` to add to the flat-panel matrix (symmetric), in the matrix's units.
-    pub delta: [[f64; 6]; 6],
+pub struct FacetingMeasures {
     /// `integral V_n dS`, m^3 (positive when the smooth surface lies outside the panels).
     pub gap_volume: f64,
     /// The same with each edge's sagitta taken by its size, `sum_k (A_k / 3) sum_e |s_e|`, m^3:
@@ -67,9 +49,9 @@ pub struct FacetingChange {
     pub crease_edges: usize,
 }
 
-/// One panel's share: its matrix change, gap volume (signed and unsigned), largest edge turning
-/// angle and the six modes' squared slip speeds `|grad_S phi - v^t|^2`.
-type PanelTerms = ([[f64; 6]; 6], (f64, f64), f64, [f64; 6]);
+/// One panel's share: its gap volume (signed and unsigned), largest edge turning angle and the
+/// six modes' squared slip speeds `|grad_S phi - v^t|^2`.
+type PanelTerms = ((f64, f64), f64, [f64; 6]);
 
 /// The rigid velocity field of mode `m` at `x` about `x_ref`.
 #[inline]
@@ -83,14 +65,34 @@ pub(crate) fn mode_velocity(m: usize, x: DVec3, x_ref: DVec3) -> DVec3 {
     }
 }
 
-/// The faceting change (module docs) for the potentials `potential` (per panel, six modes,
-/// per unit velocity) of a closed mesh, density `rho`, reference point `x_ref`.
-pub fn faceting_change(
-    mesh: &Mesh,
-    potential: &[[f64; 6]],
-    rho: f64,
-    x_ref: DVec3,
-) -> FacetingChange {
+/// The sagitta of each panel edge (`edge e` from node `e` to node `e + 1`), m: the height of
+/// the smooth surface through the vertices above the edge's midpoint
+/// ([`crate::mesh::normals::edge_sagitta`] from the quadric vertex normals; near a crease
+/// each panel takes the area-weighted normal of the panels on its own side, so a flat face
+/// has zero sagittas). Entries past the panel's node count are 0.
+pub(crate) fn panel_sagittas(mesh: &Mesh) -> Vec<[f64; 4]> {
+    let normal_at = normal_rule(mesh);
+    (0..mesh.len())
+        .into_par_iter()
+        .map(|k| {
+            let nodes = mesh.panels[k].node_slice();
+            let mut s = [0.0; 4];
+            for e in 0..nodes.len() {
+                let (a, b) = (nodes[e], nodes[(e + 1) % nodes.len()]);
+                s[e] = edge_sagitta(
+                    mesh.vertices[a],
+                    mesh.vertices[b],
+                    normal_at(a, k),
+                    normal_at(b, k),
+                );
+            }
+            s
+        })
+        .collect()
+}
+
+/// The smooth surface's normal at vertex `v` as seen from panel `k` (see [`panel_sagittas`]).
+fn normal_rule(mesh: &Mesh) -> impl Fn(usize, usize) -> DVec3 + Sync + '_ {
     let vn = quadric_vertex_normals(
         &mesh.vertices,
         mesh.panels
@@ -102,7 +104,6 @@ pub fn faceting_change(
     // its own side of the crease (within CREASE_DEG of its normal).
     let by_vertex = mesh.vertex_panels();
     let mut near_crease = crease_vertices(mesh);
-    let uses = mesh.edge_uses();
     // The vertex normals' quadric fit reaches two rings: within two rings of a crease it is
     // replaced by the side's area-weighted normal.
     for _ in 0..2 {
@@ -117,7 +118,7 @@ pub fn faceting_change(
         }
         near_crease = grown;
     }
-    let normal_at = |v: usize, k: usize| -> DVec3 {
+    move |v: usize, k: usize| -> DVec3 {
         if !near_crease[v] {
             return vn[v];
         }
@@ -129,7 +130,15 @@ pub fn faceting_change(
             .map(|p| p.normal * p.area)
             .sum::<DVec3>()
             .normalize_or_zero()
-    };
+    }
+}
+
+/// The faceting measures (module docs) of a closed mesh with the potentials `potential` (per
+/// panel, six modes, per unit velocity; rotations about `x_ref`).
+pub fn faceting_measures(mesh: &Mesh, potential: &[[f64; 6]], x_ref: DVec3) -> FacetingMeasures {
+    let sagittas = panel_sagittas(mesh);
+    let cos_crease = CREASE_DEG.to_radians().cos();
+    let uses = mesh.edge_uses();
     let mut nbrs: Vec<Vec<usize>> = vec![Vec::new(); mesh.len()];
     for u in uses.values() {
         for &(a, _) in u {
@@ -154,7 +163,7 @@ pub fn faceting_change(
             for e in 0..nodes.len() {
                 let (a, b) = (nodes[e], nodes[(e + 1) % nodes.len()]);
                 let (xa, xb) = (mesh.vertices[a], mesh.vertices[b]);
-                let s = edge_sagitta(xa, xb, normal_at(a, k), normal_at(b, k));
+                let s = sagittas[k][e];
                 sag += s;
                 sag_abs += s.abs();
                 let l = xa.distance(xb);
@@ -193,21 +202,14 @@ pub fn faceting_change(
             });
             let v: [DVec3; 6] = std::array::from_fn(|m| mode_velocity(m, p.centroid, x_ref));
             let w: [DVec3; 6] = std::array::from_fn(|m| grad[m] - (v[m] - v[m].dot(n) * n));
-            let mut d = [[0.0; 6]; 6];
-            for i in 0..6 {
-                for j in 0..6 {
-                    d[i][j] = rho * gap * (w[i].dot(w[j]) - v[i].dot(v[j]));
-                }
-            }
             let slip: [f64; 6] = std::array::from_fn(|m| w[m].length_squared());
-            (d, (gap, p.area / 3.0 * sag_abs), turn, slip)
+            ((gap, p.area / 3.0 * sag_abs), turn, slip)
         })
         .collect();
-    let mut delta = [[0.0; 6]; 6];
     let (mut gap_volume, mut unsigned_gap_volume) = (0.0, 0.0);
     let mut max_turn = (0.0f64, 0usize);
     let mut slip_energy = [0.0f64; 6];
-    for (k, (d, g, turn, sl)) in per_panel.iter().enumerate() {
+    for (k, (g, turn, sl)) in per_panel.iter().enumerate() {
         for (e, s) in slip_energy.iter_mut().zip(sl) {
             *e += mesh.panels[k].area * s;
         }
@@ -215,11 +217,6 @@ pub fn faceting_change(
         unsigned_gap_volume += g.1;
         if *turn > max_turn.0 {
             max_turn = (*turn, k);
-        }
-        for i in 0..6 {
-            for j in 0..6 {
-                delta[i][j] += d[i][j];
-            }
         }
     }
     let mut crease_energy = [0.0f64; 6];
@@ -236,12 +233,11 @@ pub fn faceting_change(
             let alpha = std::f64::consts::PI + c.acos();
             let strength = 3.0 * (1.0 - std::f64::consts::PI / alpha);
             for (m, e) in crease_energy.iter_mut().enumerate() {
-                *e += strength * (pa.area * per_panel[a].3[m] + pb.area * per_panel[b].3[m]);
+                *e += strength * (pa.area * per_panel[a].2[m] + pb.area * per_panel[b].2[m]);
             }
         }
     }
-    FacetingChange {
-        delta,
+    FacetingMeasures {
         gap_volume,
         unsigned_gap_volume,
         max_turn,

@@ -81,7 +81,7 @@ pub struct Options<'a> {
     pub memory_limit: Option<u64>,
     /// Optional progress callback for the assembly.
     pub progress: Option<Progress<'a>>,
-    /// Apply the defect correction ([`defect`]) and the faceting correction ([`facet`]) to the
+    /// Apply the correction towards the smooth surface through the vertices ([`defect`]) to the
     /// direct formulation (default `true`); `false` gives the plain constant-panel result.
     pub corrections: bool,
 }
@@ -177,101 +177,84 @@ pub struct Solution {
     pub corrections: Option<Corrections>,
 }
 
-/// The two corrections of the direct formulation's matrix, each the change it made.
+/// The correction of the direct formulation's matrix towards the smooth surface through the
+/// vertices ([`defect`]), in two parts, each the change it made.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Corrections {
     /// The plain constant-panel matrix (centroid values, midpoint rule).
     pub uncorrected: [[f64; 6]; 6],
-    /// Change by the defect correction and the quadratic integration of the potential
-    /// ([`defect`]): the discretisation error on the flat panels.
+    /// Change by the defect correction of the potentials and the quadratic integration on the
+    /// flat panels ([`defect::added_mass_smooth`], first part): the potential's discretisation
+    /// error and the faceting's effect on the potential.
     pub discretisation: [[f64; 6]; 6],
-    /// Change from the flat panels to the smooth surface through the vertices ([`facet`]).
+    /// Change from integrating over the lifted panels instead of the flat ones: the flux out of
+    /// the gap volumes ([`defect::added_mass_smooth`], second part).
     pub faceting: [[f64; 6]; 6],
     /// Volume between the panels and the smooth surface, m^3.
     pub gap_volume: f64,
-    /// [`facet::FacetingChange::unsigned_gap_volume`] over the panels' enclosed volume: the
+    /// [`facet::FacetingMeasures::unsigned_gap_volume`] over the panels' enclosed volume: the
     /// mesh's faceting as a share of the body (`h^2`-small; 0 on a flat-faced body).
     pub gap_fraction: f64,
-    /// [`facet::FacetingChange::max_turn`].
+    /// [`facet::FacetingMeasures::max_turn`].
     pub max_turn: (f64, usize),
-    /// [`facet::FacetingChange::crease_fraction`].
+    /// [`facet::FacetingMeasures::crease_fraction`].
     pub crease_fraction: [f64; 6],
-    /// [`facet::FacetingChange::crease_edges`].
+    /// [`facet::FacetingMeasures::crease_edges`].
     pub crease_edges: usize,
 }
 
-/// The largest edge turning angle ([`facet::FacetingChange::max_turn`], degrees) of the meshes
-/// [`error_estimate`] was measured on; beyond it the solution warns.
+/// The largest edge turning angle ([`facet::FacetingMeasures::max_turn`], degrees) of the
+/// meshes [`error_estimate`] was measured on; beyond it the solution warns.
 pub const SURVEYED_MAX_TURN_DEG: f64 = 26.0;
 
 /// Floor of [`error_estimate`] (relative).
-pub const ESTIMATE_FLOOR: f64 = 3e-4;
-/// Share of the mesh's gap fraction ([`Corrections::gap_fraction`]) taken as the faceting
-/// correction's remainder in [`error_estimate`].
-pub const ESTIMATE_GAP_SHARE: f64 = 0.25;
-/// Share of the discretisation (defect) correction taken as its remainder in
-/// [`error_estimate`].
-pub const ESTIMATE_DISCRETISATION_SHARE: f64 = 0.25;
+pub const ESTIMATE_FLOOR: f64 = 1e-4;
+/// Share of the mesh's gap fraction ([`Corrections::gap_fraction`]) taken as what the
+/// correction leaves in [`error_estimate`].
+pub const ESTIMATE_GAP_SHARE: f64 = 0.2;
 
-/// Share of the crease fraction ([`facet::FacetingChange::crease_fraction`]) taken as the
+/// Share of the crease fraction ([`facet::FacetingMeasures::crease_fraction`]) taken as the
 /// error of the panels along sharp convex edges in [`error_estimate`].
 pub const ESTIMATE_CREASE_SHARE: f64 = 0.3;
 
 /// Relative error estimate of each diagonal entry of the corrected direct-method matrix `m`,
-/// from its discretisation correction (about the same point as `m`), the mesh's gap fraction
-/// `gap` ([`Corrections::gap_fraction`]) and the crease fraction `crease`:
-/// `e_j = ESTIMATE_FLOOR + ESTIMATE_GAP_SHARE gap + ESTIMATE_DISCRETISATION_SHARE
-/// |discretisation_jj| / |m_jj| + ESTIMATE_CREASE_SHARE crease_j`.
+/// from the mesh's gap fraction `gap` ([`Corrections::gap_fraction`]) and the crease fraction
+/// `crease`: `e_j = ESTIMATE_FLOOR + ESTIMATE_GAP_SHARE gap + ESTIMATE_CREASE_SHARE crease_j`.
 ///
-/// What the two corrections leave is of order `h^2` too (the corrected result converges at
-/// order 1.85), and each part is bounded by a share of a measure of its own size:
-/// * Faceting: the correction removes the first-order change from the flat panels to the smooth
-///   surface; what it leaves (the flow at the panels' edges, the one-point integrand) is set by
-///   how coarsely the panels follow the curvature, which the gap fraction (the volume between
-///   the panels and the smooth surface over the body's volume, about `h^2 kappa^2` and the
-///   same for every entry) measures. It is not a share of the entry's own faceting correction
-///   `|faceting_jj| / |m_jj|` (the form used before 2026-12-16, share 0.15): on the calibration
-///   set that is 1.4-3.1 times the gap fraction for the rotations (median 1.7), against
-///   0.65-1.5 for the translations (median 1.0), while the rotations' remaining errors are not
-///   larger; the ratio of the true error to the term spreads 6.3x over the calibration cases
-///   (95th percentile to the smallest above 0.05 %) against 4.4x for the gap fraction, and the
-///   earlier form over-estimated the 3:2:1 ellipsoid's pitch 5.4x.
-/// * Discretisation: the defect correction recovers about 60 % of the flat-panel error; the
-///   rest comes from the panels' edges, which the smooth reconstruction does not see.
+/// * What the correction towards the smooth surface ([`defect`]) leaves converges faster than
+///   `h^2` (order 2.5-4 measured on spheroids, `tests/closed_accuracy.rs`) and is largest
+///   where the panels follow the curvature coarsely (a 2:1 oblate spheroid's rim at 1152
+///   panels: 0.27 % in roll). It is bounded by a share of the gap fraction (the volume between
+///   the panels and the smooth surface over the body's volume, about `h^2 kappa^2`, the same
+///   for every entry), which makes the estimate conservative on fine meshes (the spheres' true
+///   errors, 2e-6 to 8e-5, are at its floor). A share of the entry's own correction (the
+///   estimate's form until 2026-12-16, for the earlier corrections) no longer helps: with it
+///   the smallest covering share is 0.
 /// * Creases, for bodies with sharp convex edges (a box, a flat-ended cylinder), where the flow
-///   is singular and the constant panels' error falls only like `h^1.2`; neither correction
-///   sees it. Its share was set on a 2:1:1 box at 160-2560 panels against the value
-///   extrapolated from 2560, 5760 and 10 240 panels (errors 1.2-27 %, largest for the roll
-///   about the long axis; 0.3 covers all 18 entries, up to 6.7x over; a box has no gap), so it
-///   is a rough bound; it is computed about the solve's centre (the bounding box's), not the
-///   reference point.
+///   is singular and the constant panels' error falls only like `h^1.2`; the correction does
+///   not see it (a flat-faced body has no lift). Its share was set on a 2:1:1 box at 160-2560
+///   panels against the value extrapolated from 2560, 5760 and 10 240 panels (errors 1.2-27 %,
+///   largest for the roll about the long axis; 0.3 covers all 18 entries, up to 6.7x over; a
+///   box has no gap), so it is a rough bound; it is computed about the solve's centre (the
+///   bounding box's), not the reference point.
 ///
-/// The floor and the two shares were **chosen on the calibration set** of
-/// `tests/closed_accuracy.rs` (spheres, ellipsoids 3:2:1, prolate and oblate 2:1 and a 4:1 prolate;
-/// latitude-longitude quads, their split triangles, icosahedral and jittered icosahedral triangles;
-/// 512-3968 panels: 113 cases, 103 of them on unwarned meshes): the floor kept from the earlier
-/// form, one share for both remainders, the smallest covering at least 97 % there (0.235) rounded
-/// up to a quarter (at 0.235 the validation set below has 65 of 69, 94.2 %: its margin is thin).
-/// Measured 2026-12-16: calibration set 100 of 103 covered (97.1 %), largest over-estimate where
-/// the true error is above 0.05 % 4.05x (the 3:2:1 latitude-longitude ellipsoid's lambda55 at 1152
-/// panels, 0.065 % true); the misses are lambda66 of the 3:2:1 ellipsoid (icosahedral 1280 panels,
-/// latitude-longitude 1152 and 2048: 0.19-0.43 % true, estimated 0.15-0.27 %). On the **validation
-/// set**, not used to choose them (cube-spheres, other resolutions and ratios, more strongly
-/// jittered triangles): 67 of 69 (97.1 %), largest 4.39x (the 1:1:1/3 oblate spheroid's lambda55 at
-/// 1280 panels), the misses lambda55 and lambda66 of the split-triangle 2:1 prolate spheroid at
-/// 1520 panels (0.355 % true, 0.316 % estimated); one mesh warned (panels meeting at more than 30
-/// degrees). Meshes whose edges turn through more than [`SURVEYED_MAX_TURN_DEG`] (the two 4:1
-/// latitude-longitude prolate spheroids, whose axial modes it misses) are warned and left out. An
-/// entry that vanishes gets 0: a translational one below `1e-5` of the largest translational entry,
-/// a rotational one below `1e-5 L^2` of it, `L = sqrt(area / 4 pi)` (`length_m`) the body's size (a
-/// sphere's rotations, a spheroid's roll).
-pub fn error_estimate(
-    m: &[[f64; 6]; 6],
-    discretisation: &[[f64; 6]; 6],
-    gap: f64,
-    crease: &[f64; 6],
-    length_m: f64,
-) -> [f64; 6] {
+/// The floor and the gap share were **chosen on the calibration set** of
+/// `tests/closed_accuracy.rs` (spheres, ellipsoids 3:2:1, prolate and oblate 2:1 and a 4:1
+/// prolate; latitude-longitude quads, their split triangles, icosahedral and jittered icosahedral
+/// triangles; 512-3968 panels, the unwarned meshes): the floor lowered to 0.01 % (the spheres'
+/// errors are below it), the smallest share covering at least 97 % there (0.16) rounded up to 0.2.
+/// Measured 2026-12-16: calibration set 101 of 103 covered (98.1 %), largest over-estimate where
+/// the true error is above 0.05 % 3.7x (the icosahedral 2:1 prolate spheroid's surge at 1280
+/// panels); the misses are lambda44 and lambda55 of the 2:1 oblate latitude-longitude spheroid
+/// at 1152 panels (0.27 % true, 0.19 % estimated). On the **validation set**, not used to choose
+/// them (cube-spheres, other resolutions and ratios, more strongly jittered triangles): 69 of 69,
+/// largest 3.0x (the split-triangle 2:1 prolate spheroid's lambda55 at 800 panels); one mesh
+/// warned (panels meeting at more than 30 degrees). Meshes whose edges turn through more than
+/// [`SURVEYED_MAX_TURN_DEG`] (the two 4:1 latitude-longitude prolate spheroids) are warned and
+/// left out. An entry that vanishes gets 0: a translational one below `1e-5` of the largest
+/// translational entry, a rotational one below `1e-5 L^2` of it, `L = sqrt(area / 4 pi)`
+/// (`length_m`) the body's size (a sphere's rotations, a spheroid's roll).
+pub fn error_estimate(m: &[[f64; 6]; 6], gap: f64, crease: &[f64; 6], length_m: f64) -> [f64; 6] {
     let big = (0..3).fold(0.0f64, |a, i| a.max(m[i][i].abs()));
     std::array::from_fn(|i| {
         let v = m[i][i].abs();
@@ -279,10 +262,7 @@ pub fn error_estimate(
         if v <= 1e-5 * big * scale || v == 0.0 || !v.is_finite() {
             return 0.0;
         }
-        ESTIMATE_FLOOR
-            + ESTIMATE_GAP_SHARE * gap.abs()
-            + ESTIMATE_DISCRETISATION_SHARE * discretisation[i][i].abs() / v
-            + ESTIMATE_CREASE_SHARE * crease[i]
+        ESTIMATE_FLOOR + ESTIMATE_GAP_SHARE * gap.abs() + ESTIMATE_CREASE_SHARE * crease[i]
     })
 }
 
@@ -397,7 +377,7 @@ pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
     };
     // The right-hand side of the defect correction of the potentials `x` ([`defect`]).
     let defect_rhs = |x: &Mat<f64>| -> Mat<f64> {
-        let r = defect::defect(mesh, &to_rows(x));
+        let r = defect::defect(mesh, &to_rows(x), opts.reference_point, &opts.far_field);
         Mat::from_fn(n, 6, |i, j| -r[i][j])
     };
     let mut correction = None;
@@ -471,10 +451,10 @@ pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
 
 /// The added mass of the direct method from the potentials `potential` about `x_ref`
 /// (`normals` the generalised normals about it), plain when `correction` is `None`, else with
-/// the defect correction `correction` added to the potentials and both corrections applied:
-/// `lambda = ` [`defect::added_mass_reconstructed`] `+` [`facet::faceting_change`] of the
-/// corrected potentials (their module docs give the sources). Returns the matrix, the
-/// potentials it used and the corrections' report. Both terms are `O(n)` (per-panel stencils).
+/// the defect correction `correction` added to the potentials and the added mass taken over the
+/// smooth surface, [`defect::added_mass_smooth`] (module docs of [`defect`]), with the mesh's
+/// [`facet::faceting_measures`] for the estimate. Returns the matrix, the potentials it used and
+/// the corrections' report. All terms are `O(n)` (per-panel stencils).
 pub(crate) fn finish_direct(
     mesh: &Mesh,
     normals: &[[f64; 6]],
@@ -492,16 +472,16 @@ pub(crate) fn finish_direct(
         .zip(dphi)
         .map(|(p, d)| std::array::from_fn(|m| p[m] + d[m]))
         .collect();
-    let disc = defect::added_mass_reconstructed(mesh, &phi, rho, x_ref);
-    let f = facet::faceting_change(mesh, &phi, rho, x_ref);
+    let (disc, gap) = defect::added_mass_smooth(mesh, &phi, rho, x_ref);
+    let f = facet::faceting_measures(mesh, &phi, x_ref);
     let total: [[f64; 6]; 6] =
-        std::array::from_fn(|i| std::array::from_fn(|j| disc[i][j] + f.delta[i][j]));
+        std::array::from_fn(|i| std::array::from_fn(|j| disc[i][j] + gap[i][j]));
     let c = Corrections {
         uncorrected: plain.m,
         discretisation: std::array::from_fn(|i| {
             std::array::from_fn(|j| disc[i][j] - plain.m[i][j])
         }),
-        faceting: f.delta,
+        faceting: gap,
         gap_volume: f.gap_volume,
         gap_fraction: f.unsigned_gap_volume / mesh.signed_volume(),
         max_turn: f.max_turn,
