@@ -80,7 +80,7 @@
 use super::facet::mode_velocity;
 use crate::kernel::{self, FarField, KPanel};
 use crate::mesh::normals::{crease_vertices, solve5, CREASE_DEG};
-use crate::mesh::Mesh;
+use crate::mesh::{Mesh, PointGrid};
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -259,7 +259,7 @@ impl Lift {
                 * (-(q[0] * (1.0 - u)) - q[1] * (1.0 + u) + q[2] * (1.0 + u) + q[3] * (1.0 - u));
             let (a11, a12, a21, a22) = (xu.dot(e1), xv.dot(e1), xu.dot(e2), xv.dot(e2));
             let det = a11 * a22 - a12 * a21;
-            if !(det.abs() > 0.0) {
+            if det == 0.0 || det.is_nan() {
                 break;
             }
             let (b1, b2) = (d.dot(e1), d.dot(e2));
@@ -560,13 +560,19 @@ pub fn defect_rows(
         .map(|p| NEAR_RATIO * NEAR_RATIO * p.d * p.d)
         .collect();
     // The near panels of each row (one O(n) scan), and the lifted surface of those only.
+    let reach = near2.iter().fold(0.0f64, |a, &b| a.max(b)).sqrt();
+    let centroids: Vec<DVec3> = pd.iter().map(|p| p.c).collect();
+    let grid = PointGrid::from_points(&centroids, reach.max(f64::MIN_POSITIVE));
     let near: Vec<Vec<usize>> = rows
         .par_iter()
         .map(|&i| {
             let x = pd[i].c;
-            (0..n)
-                .filter(|&j| (table.point(j) - x).length_squared() < near2[j])
-                .collect()
+            let mut v: Vec<usize> = grid
+                .near(x)
+                .filter(|&j| (centroids[j] - x).length_squared() < near2[j])
+                .collect();
+            v.sort_unstable();
+            v
         })
         .collect();
     let mut slot = vec![usize::MAX; n];
@@ -582,29 +588,41 @@ pub fn defect_rows(
         .map(|&j| near_panel(mesh, j, sag[j], &phi[j], &rec[j], x_ref))
         .collect();
     let kp: Vec<KPanel> = needed.iter().map(|&j| KPanel::new(mesh, j)).collect();
+    let points: Vec<RowPoint> = rows
+        .iter()
+        .map(|&i| RowPoint {
+            x: pd[i].c,
+            n: pd[i].n,
+            w: lp[i].wc,
+            phi: phi[i],
+        })
+        .collect();
+    // Far terms, four rows to a pass over the panels (a row's own panel adds nothing).
+    const BLOCK: usize = 4;
+    let far: Vec<[f64; 6]> = points
+        .par_chunks(BLOCK)
+        .flat_map_iter(|p| -> Vec<[f64; 6]> {
+            match p {
+                [a, b, c, d] => table.sweep([a, b, c, d], 0, n).to_vec(),
+                _ => p.iter().map(|r| table.sweep([r], 0, n)[0]).collect(),
+            }
+        })
+        .collect();
     rows.par_iter()
         .zip(&near)
-        .map(|(&i, near)| {
-            let row = RowPoint {
-                x: pd[i].c,
-                n: pd[i].n,
-                w: lp[i].wc,
-                phi: phi[i],
-            };
-            let p1 = table.sweep(&row, 0, i);
-            let p2 = table.sweep(&row, i + 1, n);
-            let mut r: [f64; 6] = std::array::from_fn(|m| p1[m] + p2[m]);
+        .zip(points.par_iter().zip(far))
+        .map(|((&i, near), (row, mut r))| {
             // Near panels (and the panel itself): the far-field terms out, the lifted panel in.
             for &j in near {
                 if j != i {
-                    let t = table.sweep(&row, j, j + 1);
+                    let [t] = table.sweep([row], j, j + 1);
                     for m in 0..6 {
                         r[m] -= t[m];
                     }
                 }
                 let s = slot[j];
                 near_terms(
-                    &row,
+                    row,
                     i == j,
                     lp[i].xt,
                     &np[s],
@@ -715,10 +733,6 @@ struct FarDefect {
 }
 
 impl FarDefect {
-    fn point(&self, j: usize) -> DVec3 {
-        DVec3::new(self.c[0][j], self.c[1][j], self.c[2][j])
-    }
-
     #[allow(clippy::too_many_arguments)]
     fn new(
         pd: &[PanelData],
@@ -753,33 +767,43 @@ impl FarDefect {
         }
     }
 
-    /// The far-field terms of panels `lo..hi` at the row point (none of them at it).
-    /// Compiled twice (baseline and AVX2+FMA, chosen at run time), like the assembly's sweep.
-    fn sweep(&self, row: &RowPoint, lo: usize, hi: usize) -> [f64; 6] {
+    /// The far-field terms of panels `lo..hi` at each of the row points (a panel at a row's
+    /// point adds nothing). `R` rows share one pass over the panels' data. Compiled twice
+    /// (baseline and AVX2+FMA, chosen at run time), like the assembly's sweep.
+    fn sweep<const R: usize>(&self, rows: [&RowPoint; R], lo: usize, hi: usize) -> [[f64; 6]; R] {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2")
                 && std::arch::is_x86_feature_detected!("fma")
             {
                 // SAFETY: the CPU supports the features enabled on `sweep_avx2`.
-                return unsafe { self.sweep_avx2(row, lo, hi) };
+                return unsafe { self.sweep_avx2(rows, lo, hi) };
             }
         }
-        self.sweep_body(row, lo, hi)
+        self.sweep_body(rows, lo, hi)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn sweep_avx2(&self, row: &RowPoint, lo: usize, hi: usize) -> [f64; 6] {
-        self.sweep_body(row, lo, hi)
+    unsafe fn sweep_avx2<const R: usize>(
+        &self,
+        rows: [&RowPoint; R],
+        lo: usize,
+        hi: usize,
+    ) -> [[f64; 6]; R] {
+        self.sweep_body(rows, lo, hi)
     }
 
     #[inline(always)]
     #[allow(clippy::needless_range_loop)] // structure-of-arrays indexed by j
-    fn sweep_body(&self, row: &RowPoint, lo: usize, hi: usize) -> [f64; 6] {
+    fn sweep_body<const R: usize>(
+        &self,
+        rows: [&RowPoint; R],
+        lo: usize,
+        hi: usize,
+    ) -> [[f64; 6]; R] {
         // Equal-length slices: no bounds checks in the loop.
         let len = hi - lo;
-        let (x, nx, w, phx) = (row.x, row.n, row.w, row.phi);
         fn s(v: &[f64], lo: usize, hi: usize) -> &[f64] {
             &v[lo..hi]
         }
@@ -799,37 +823,40 @@ impl FarDefect {
         let mtr = s(&self.mtr, lo, hi);
         let m2: [&[f64]; 6] = std::array::from_fn(|e| s(&self.m2[e], lo, hi));
         let far1 = s(&self.far1, lo, hi);
-        let mut acc = [0.0f64; 6];
+        let mut acc = [[0.0f64; 6]; R];
         for j in 0..len {
-            let (rx, ry, rz) = (c[0][j] - x.x, c[1][j] - x.y, c[2][j] - x.z);
-            let r2 = rx * rx + ry * ry + rz * rz;
-            let inv2 = 1.0 / r2;
-            let inv3 = inv2 * inv2.sqrt() * INV_FOUR_PI;
-            let rn = rx * nn[0][j] + ry * nn[1][j] + rz * nn[2][j];
-            let t = 3.0 * rn * inv2;
-            // The collocation point's move: n_x . grad_x K and n_x . grad_x G (times -1).
-            let rnx = rx * nx.x + ry * nx.y + rz * nx.z;
-            let nxn = nx.x * nn[0][j] + nx.y * nn[1][j] + nx.z * nn[2][j];
-            let dk = w * area[j] * inv3 * (t * rnx - nxn);
-            let dg = w * area[j] * inv3 * rnx;
-            // The one-point rule's error for the constant strengths, where it was used.
-            let rmr = m2[0][j] * rx * rx
-                + m2[3][j] * ry * ry
-                + m2[5][j] * rz * rz
-                + 2.0 * (m2[1][j] * rx * ry + m2[2][j] * rx * rz + m2[4][j] * ry * rz);
-            let one = if r2 >= far1[j] { 0.5 * inv3 } else { 0.0 };
-            let ck = one * rn * inv2 * (15.0 * rmr * inv2 - 3.0 * mtr[j]);
-            let cg = one * (mtr[j] - 3.0 * rmr * inv2);
-            for m in 0..6 {
-                let mgr = mg[m][0][j] * rx + mg[m][1][j] * ry + mg[m][2][j] * rz;
-                let dr = dip[m][0][j] * rx + dip[m][1][j] * ry + dip[m][2][j] * rz;
-                let dphi = phi[m][j] - phx[m];
-                acc[m] += inv3 * (hm[m][j] * rn + mgn[m][j] - t * mgr + dr)
-                    + (dk + ck) * dphi
-                    + (dg - cg) * sig[m][j];
-            }
-            for m in 0..3 {
-                acc[3 + m] -= inv3 * (ma[m][0][j] * rx + ma[m][1][j] * ry + ma[m][2][j] * rz);
+            for (row, acc) in rows.iter().zip(acc.iter_mut()) {
+                let (x, nx) = (row.x, row.n);
+                let (rx, ry, rz) = (c[0][j] - x.x, c[1][j] - x.y, c[2][j] - x.z);
+                let r2 = rx * rx + ry * ry + rz * rz;
+                let inv2 = if r2 > 0.0 { 1.0 / r2 } else { 0.0 };
+                let inv3 = inv2 * inv2.sqrt() * INV_FOUR_PI;
+                let rn = rx * nn[0][j] + ry * nn[1][j] + rz * nn[2][j];
+                let t = 3.0 * rn * inv2;
+                // The collocation point's move: n_x . grad_x K and n_x . grad_x G (times -1).
+                let rnx = rx * nx.x + ry * nx.y + rz * nx.z;
+                let nxn = nx.x * nn[0][j] + nx.y * nn[1][j] + nx.z * nn[2][j];
+                let dk = row.w * area[j] * inv3 * (t * rnx - nxn);
+                let dg = row.w * area[j] * inv3 * rnx;
+                // The one-point rule's error for the constant strengths, where it was used.
+                let rmr = m2[0][j] * rx * rx
+                    + m2[3][j] * ry * ry
+                    + m2[5][j] * rz * rz
+                    + 2.0 * (m2[1][j] * rx * ry + m2[2][j] * rx * rz + m2[4][j] * ry * rz);
+                let one = if r2 >= far1[j] { 0.5 * inv3 } else { 0.0 };
+                let ck = one * rn * inv2 * (15.0 * rmr * inv2 - 3.0 * mtr[j]);
+                let cg = one * (mtr[j] - 3.0 * rmr * inv2);
+                for m in 0..6 {
+                    let mgr = mg[m][0][j] * rx + mg[m][1][j] * ry + mg[m][2][j] * rz;
+                    let dr = dip[m][0][j] * rx + dip[m][1][j] * ry + dip[m][2][j] * rz;
+                    let dphi = phi[m][j] - row.phi[m];
+                    acc[m] += inv3 * (hm[m][j] * rn + mgn[m][j] - t * mgr + dr)
+                        + (dk + ck) * dphi
+                        + (dg - cg) * sig[m][j];
+                }
+                for m in 0..3 {
+                    acc[3 + m] -= inv3 * (ma[m][0][j] * rx + ma[m][1][j] * ry + ma[m][2][j] * rz);
+                }
             }
         }
         acc
