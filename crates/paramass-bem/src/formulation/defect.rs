@@ -559,82 +559,91 @@ pub fn defect_rows(
         .iter()
         .map(|p| NEAR_RATIO * NEAR_RATIO * p.d * p.d)
         .collect();
-    // The near panels of each row (one O(n) scan), and the lifted surface of those only.
+    // The near panels of each row (from a point grid), and the lifted surface of those only.
     let reach = near2.iter().fold(0.0f64, |a, &b| a.max(b)).sqrt();
     let centroids: Vec<DVec3> = pd.iter().map(|p| p.c).collect();
     let grid = PointGrid::from_points(&centroids, reach.max(f64::MIN_POSITIVE));
-    let near: Vec<Vec<usize>> = rows
-        .par_iter()
-        .map(|&i| {
-            let x = pd[i].c;
-            let mut v: Vec<usize> = grid
-                .near(x)
-                .filter(|&j| (centroids[j] - x).length_squared() < near2[j])
-                .collect();
-            v.sort_unstable();
-            v
-        })
-        .collect();
-    let mut slot = vec![usize::MAX; n];
-    let mut needed = Vec::new();
-    for &j in near.iter().flatten() {
-        if slot[j] == usize::MAX {
-            slot[j] = needed.len();
-            needed.push(j);
+    // In blocks of rows, so that the lifted near panels held at once stay bounded (about 20 kB
+    // each) whatever the mesh's size.
+    const ROWS_PER_BLOCK: usize = 2048;
+    let mut out = Vec::with_capacity(rows.len());
+    for rows in rows.chunks(ROWS_PER_BLOCK) {
+        let near: Vec<Vec<usize>> = rows
+            .par_iter()
+            .map(|&i| {
+                let x = pd[i].c;
+                let mut v: Vec<usize> = grid
+                    .near(x)
+                    .filter(|&j| (centroids[j] - x).length_squared() < near2[j])
+                    .collect();
+                v.sort_unstable();
+                v
+            })
+            .collect();
+        let mut slot = vec![usize::MAX; n];
+        let mut needed = Vec::new();
+        for &j in near.iter().flatten() {
+            if slot[j] == usize::MAX {
+                slot[j] = needed.len();
+                needed.push(j);
+            }
         }
-    }
-    let np: Vec<NearPanel> = needed
-        .par_iter()
-        .map(|&j| near_panel(mesh, j, sag[j], &phi[j], &rec[j], x_ref))
-        .collect();
-    let kp: Vec<KPanel> = needed.iter().map(|&j| KPanel::new(mesh, j)).collect();
-    let points: Vec<RowPoint> = rows
-        .iter()
-        .map(|&i| RowPoint {
-            x: pd[i].c,
-            n: pd[i].n,
-            w: lp[i].wc,
-            phi: phi[i],
-        })
-        .collect();
-    // Far terms, four rows to a pass over the panels (a row's own panel adds nothing).
-    const BLOCK: usize = 4;
-    let far: Vec<[f64; 6]> = points
-        .par_chunks(BLOCK)
-        .flat_map_iter(|p| -> Vec<[f64; 6]> {
-            match p {
-                [a, b, c, d] => table.sweep([a, b, c, d], 0, n).to_vec(),
-                _ => p.iter().map(|r| table.sweep([r], 0, n)[0]).collect(),
-            }
-        })
-        .collect();
-    rows.par_iter()
-        .zip(&near)
-        .zip(points.par_iter().zip(far))
-        .map(|((&i, near), (row, mut r))| {
-            // Near panels (and the panel itself): the far-field terms out, the lifted panel in.
-            for &j in near {
-                if j != i {
-                    let [t] = table.sweep([row], j, j + 1);
-                    for m in 0..6 {
-                        r[m] -= t[m];
-                    }
+        let np: Vec<NearPanel> = needed
+            .par_iter()
+            .map(|&j| near_panel(mesh, j, sag[j], &phi[j], &rec[j], x_ref))
+            .collect();
+        let kp: Vec<KPanel> = needed.iter().map(|&j| KPanel::new(mesh, j)).collect();
+        let points: Vec<RowPoint> = rows
+            .iter()
+            .map(|&i| RowPoint {
+                x: pd[i].c,
+                n: pd[i].n,
+                w: lp[i].wc,
+                phi: phi[i],
+            })
+            .collect();
+        // Far terms, four rows to a pass over the panels (a row's own panel adds nothing).
+        const BLOCK: usize = 4;
+        let far: Vec<[f64; 6]> = points
+            .par_chunks(BLOCK)
+            .flat_map_iter(|p| -> Vec<[f64; 6]> {
+                match p {
+                    [a, b, c, d] => table.sweep([a, b, c, d], 0, n).to_vec(),
+                    _ => p.iter().map(|r| table.sweep([r], 0, n)[0]).collect(),
                 }
-                let s = slot[j];
-                near_terms(
-                    row,
-                    i == j,
-                    lp[i].xt,
-                    &np[s],
-                    &kp[s],
-                    &phi[j],
-                    &sigma[j],
-                    &mut r,
-                );
-            }
-            r
-        })
-        .collect()
+            })
+            .collect();
+        let block: Vec<[f64; 6]> = rows
+            .par_iter()
+            .zip(&near)
+            .zip(points.par_iter().zip(far))
+            .map(|((&i, near), (row, mut r))| {
+                // Near panels (and the panel itself): the far-field terms out, the lifted panel in.
+                for &j in near {
+                    if j != i {
+                        let [t] = table.sweep([row], j, j + 1);
+                        for m in 0..6 {
+                            r[m] -= t[m];
+                        }
+                    }
+                    let s = slot[j];
+                    near_terms(
+                        row,
+                        i == j,
+                        lp[i].xt,
+                        &np[s],
+                        &kp[s],
+                        &phi[j],
+                        &sigma[j],
+                        &mut r,
+                    );
+                }
+                r
+            })
+            .collect();
+        out.extend(block);
+    }
+    out
 }
 
 /// The collocation point of a row of the defect: the flat centroid, its normal and lift, and

@@ -234,7 +234,7 @@ pub const ESTIMATE_CREASE_SHARE: f64 = 0.3;
 ///   is singular and the constant panels' error falls only like `h^1.2`; the correction does
 ///   not see it (a flat-faced body has no lift). Its share was set on a 2:1:1 box at 160-2560
 ///   panels against the value extrapolated from 2560, 5760 and 10 240 panels (errors 1.2-27 %,
-///   largest for the roll about the long axis; 0.3 covers all 18 entries, up to 6.7x over; a
+///   largest for the roll about the long axis; 0.3 covers all 18 entries, up to 6.8x over; a
 ///   box has no gap), so it is a rough bound; it is computed about the solve's centre (the
 ///   bounding box's), not the reference point.
 ///

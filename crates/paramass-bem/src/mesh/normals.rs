@@ -1,6 +1,6 @@
 //! Normals and edge sagittas of the smooth surface through a mesh's vertices, the geometry of
-//! the faceting corrections ([`crate::galerkin`] for sheets, [`crate::formulation::facet`] for
-//! closed bodies).
+//! the sheets' faceting correction ([`crate::galerkin`]) and of the closed bodies' lifted
+//! panels ([`crate::formulation::defect`], [`crate::formulation::facet`]).
 //!
 //! # Vertex normals
 //! A least-squares quadric `z = a x^2 + b x y + c y^2 + d x + e y` through the vertex and its two
