@@ -22,7 +22,7 @@
 //! Integral Equations of the Second Kind*, sec. 6.4)
 //! * **Surface.** Each flat panel is lifted along its normal by the sagitta field `w`: zero at
 //!   the vertices, the edge sagittas `s_e` of the smooth surface through them
-//!   ([`super::facet::panel_sagittas`], from the vertex normals) at the edge midpoints,
+//!   (`facet::panel_sagittas`, from the vertex normals) at the edge midpoints,
 //!   interpolated by the mid-edge functions of the 6-node triangle, `4 l_a l_b`, and of the
 //!   8-node quadrilateral, `(1 - u^2)(1 -+ v) / 2` and `(1 +- u)(1 - v^2) / 2` (Zienkiewicz &
 //!   Taylor, *The Finite Element Method* vol. 1, sec. 8.8). This is exact for a quadratic
@@ -34,7 +34,7 @@
 //!   carried to the lifted panel along the normal.
 //! * **Equation.** The direct equation of the smooth surface at the lifted centroids
 //!   `x~_i = c_i + w(c_i) n_i`, in the form whose constant solution is exact (as the discrete
-//!   matrix's rows, [`super::direct_row`]):
+//!   matrix's rows, `direct_row`):
 //!   `phi_i + sum_j integral_Sj (phi - phi_i) K(x~_i, y) dS - sum_j integral_Sj (v . n) G dS = 0`
 //!   over the lifted panels `S_j`, with the exact normal velocity `v . n` of each mode on them
 //!   (`G = -1 / (4 pi r)`, `K = dG/dn_y`). Its value for the reconstruction, less the discrete
