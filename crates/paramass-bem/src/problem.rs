@@ -709,8 +709,35 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
             let grading = open_shell::edge_row_grading(solved);
             if grading > DOUBLET_EDGE_GRADING {
                 warnings.push(format!(
-                    "graded free edge on the constant-doublet path: neighbouring panel widths at the free edge differ by {grading:.1}x, while the quarter-panel inset assumes a uniform strip; such meshes were measured 1.4-8 % off (rim-clustered disks and caps, 4800-9000 panels), and this path gives no error estimate: use uniform panels at the free edge, or the Galerkin sheet (the default)"
+                    "graded free edge on the constant-doublet path: neighbouring panel widths at the free edge differ by {grading:.1}x, while the quarter-panel inset assumes a uniform strip; such meshes were measured 1.4-8 % off (rim-clustered disks and caps, 4800-9000 panels): use uniform panels at the free edge, or the Galerkin sheet (the default)"
                 ));
+            }
+            // The constant doublets' estimate, as the source method's against the direct one:
+            // their difference from the Galerkin sheet on the same mesh plus that one's estimate.
+            let mut error_estimate = None;
+            if !closed {
+                match galerkin_reference(&local, solved, sym.as_ref(), opts)? {
+                    Some(g) => {
+                        let about = |m: [[f64; 6]; 6]| AddedMass::from_matrix(m).transfer(r).m;
+                        let gm = g.added_mass.transfer(r).m;
+                        let ge = galerkin::error_estimate(
+                            &gm,
+                            &about(g.rim.matrix),
+                            &about(g.faceting),
+                        );
+                        let cm = s.added_mass.transfer(r).m;
+                        error_estimate = Some(std::array::from_fn(|i| {
+                            if ge[i] == 0.0 || gm[i][i] == 0.0 {
+                                0.0
+                            } else {
+                                ((cm[i][i] - gm[i][i]) / gm[i][i]).abs() + ge[i]
+                            }
+                        }));
+                    }
+                    None => warnings.push(
+                        "no error estimate: it is the difference from the Galerkin sheet on the same mesh, whose dense system does not fit in memory".into(),
+                    ),
+                }
             }
             if closed {
                 warnings.push("the mesh is closed: the doublet sheet gives the exterior plus the interior (enclosed) fluid".into());
@@ -732,7 +759,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                 memory_bytes: s.memory_bytes,
                 assembly_time_s: s.assembly_time_s,
                 solve_time_s: s.solve_time_s,
-                error_estimate: None,
+                error_estimate,
                 warnings: Vec::new(),
                 fields: Some(Fields {
                     normal_velocity: s.normal_velocity,
@@ -848,6 +875,50 @@ fn symmetry_used(s: &CyclicSymmetry, centre: DVec3, opts: &SolveOptions) -> Symm
         axis: s.axis.normalize_or_zero().to_array(),
         detected: matches!(opts.symmetry, SymmetryChoice::Auto),
     }
+}
+
+/// The Galerkin sheet on an open mesh (the reference of the constant doublets' estimate): in
+/// the harmonics of `sym` on `solved` (the quadrilaterals a triangulation pairs into, which follow
+/// the symmetry) or on `local`, else dense if it fits in memory; `None` if it does not.
+fn galerkin_reference(
+    local: &Mesh,
+    solved: &Mesh,
+    sym: Option<&CyclicSymmetry>,
+    opts: &SolveOptions,
+) -> Result<Option<galerkin::GalerkinSolution>, BemError> {
+    let go = GalerkinOptions::default();
+    if let Some(s) = sym {
+        for m in [solved, local] {
+            match galerkin::solve_galerkin_cyclic(
+                m,
+                opts.density,
+                DVec3::ZERO,
+                &go,
+                s,
+                opts.memory_limit,
+            ) {
+                Ok(g) => return Ok(Some(g)),
+                Err(OpenShellError::Invalid(_)) => {}
+                Err(e) => return Err(e.into()),
+            }
+        }
+    }
+    let fits = solve::check_memory(
+        "the dense Galerkin sheet",
+        galerkin::memory_estimate(local.vertices.len(), 2 * local.len()),
+        opts.memory_limit,
+    )
+    .is_ok();
+    if !fits {
+        return Ok(None);
+    }
+    Ok(Some(galerkin::solve_galerkin(
+        local,
+        opts.density,
+        DVec3::ZERO,
+        &go,
+        opts.memory_limit,
+    )?))
 }
 
 /// Relative error estimate of each diagonal entry of `m[0]` from the same problem on the

@@ -1,6 +1,7 @@
 //! The constant-doublet (circulant) path names a graded free edge, whose quarter-panel inset
-//! assumes uniform edge panels: measured 1.4-8 % off on rim-clustered disks and caps. By
-//! default such a symmetric mesh goes to the Galerkin sheet in harmonics, at any size.
+//! assumes uniform edge panels: measured 1.4-8 % off on rim-clustered disks and caps, and its
+//! estimate (the difference from the Galerkin sheet) says so. By default such a symmetric mesh
+//! goes to the Galerkin sheet in harmonics, at any size.
 
 use paramass_bem::mesh::families::{sheet_mesh, Family, Sheet};
 use paramass_bem::open_shell::edge_row_grading;
@@ -35,8 +36,17 @@ fn graded_free_edges_are_measured_and_warned_on_the_circulant_path() {
     println!("{:?} {:?}; lambda11 error {err:+.4}", s.method, s.warnings);
     assert!(s.symmetry.is_some(), "the circulant path was expected");
     assert!(s.warnings.iter().any(|w| w.contains("graded free edge")));
-    // The warning is about a real error: this mesh is more than 1 % off.
+    // The warning is about a real error: this mesh is more than 1 % off. The estimate (the
+    // difference from the Galerkin sheet in harmonics plus that one's estimate) covers it,
+    // within 5x.
     assert!(err.abs() > 0.01, "{err}");
+    let e = s.error_estimate.expect("the constant doublets' estimate");
+    println!("estimate {:.4} for {err:+.4}", e[0]);
+    assert!(
+        e[0] >= err.abs() && e[0] <= 5.0 * err.abs(),
+        "{} {err}",
+        e[0]
+    );
 }
 
 #[test]
