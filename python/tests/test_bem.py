@@ -83,9 +83,12 @@ def test_faces_in_every_form() -> None:
     named, _ = paramass.added_mass(v, {"triangle": tris, "quad": quads})
     repeated = np.vstack([np.column_stack([tris, tris[:, 2]]), quads])
     capy, _ = paramass.added_mass(v, repeated)
-    assert np.allclose(blocks, ref, rtol=1e-12, atol=1e-15)
-    assert np.allclose(named, ref, rtol=1e-12, atol=1e-15)
-    assert np.allclose(capy, ref, rtol=1e-12, atol=1e-15)
+    # The same panels in another order: equal up to the summation order's round-off, so the
+    # tolerance is relative to the matrix's scale (entries that vanish by symmetry included).
+    tol = 1e-12 * np.abs(ref).max()
+    assert np.allclose(blocks, ref, rtol=1e-12, atol=tol)
+    assert np.allclose(named, ref, rtol=1e-12, atol=tol)
+    assert np.allclose(capy, ref, rtol=1e-12, atol=tol)
 
 
 def test_profile_sphere_and_disk(cli, tmp_path: Path) -> None:
