@@ -832,43 +832,72 @@ impl FarDefect {
         let mtr = s(&self.mtr, lo, hi);
         let m2: [&[f64]; 6] = std::array::from_fn(|e| s(&self.m2[e], lo, hi));
         let far1 = s(&self.far1, lo, hi);
-        let mut acc = [[0.0f64; 6]; R];
+        // The rows as lanes (the same operations on each, which the compiler can vectorise).
+        let lane =
+            |f: &dyn Fn(&RowPoint) -> f64| -> [f64; R] { std::array::from_fn(|l| f(rows[l])) };
+        let (xx, xy, xz) = (lane(&|r| r.x.x), lane(&|r| r.x.y), lane(&|r| r.x.z));
+        let (nxx, nxy, nxz) = (lane(&|r| r.n.x), lane(&|r| r.n.y), lane(&|r| r.n.z));
+        let w = lane(&|r| r.w);
+        let px: [[f64; R]; 6] = std::array::from_fn(|m| lane(&|r| r.phi[m]));
+        let mut acc = [[0.0f64; R]; 6];
         for j in 0..len {
-            for (row, acc) in rows.iter().zip(acc.iter_mut()) {
-                let (x, nx) = (row.x, row.n);
-                let (rx, ry, rz) = (c[0][j] - x.x, c[1][j] - x.y, c[2][j] - x.z);
-                let r2 = rx * rx + ry * ry + rz * rz;
-                let inv2 = if r2 > 0.0 { 1.0 / r2 } else { 0.0 };
-                let inv3 = inv2 * inv2.sqrt() * INV_FOUR_PI;
-                let rn = rx * nn[0][j] + ry * nn[1][j] + rz * nn[2][j];
-                let t = 3.0 * rn * inv2;
+            let (cx, cy, cz) = (c[0][j], c[1][j], c[2][j]);
+            let (njx, njy, njz) = (nn[0][j], nn[1][j], nn[2][j]);
+            let mut rx = [0.0; R];
+            let mut ry = [0.0; R];
+            let mut rz = [0.0; R];
+            let mut inv2 = [0.0; R];
+            let mut inv3 = [0.0; R];
+            let mut rn = [0.0; R];
+            let mut t = [0.0; R];
+            let mut dk = [0.0; R];
+            let mut dg = [0.0; R];
+            for l in 0..R {
+                rx[l] = cx - xx[l];
+                ry[l] = cy - xy[l];
+                rz[l] = cz - xz[l];
+                let r2 = rx[l] * rx[l] + ry[l] * ry[l] + rz[l] * rz[l];
+                inv2[l] = if r2 > 0.0 { 1.0 / r2 } else { 0.0 };
+                inv3[l] = inv2[l] * inv2[l].sqrt() * INV_FOUR_PI;
+                rn[l] = rx[l] * njx + ry[l] * njy + rz[l] * njz;
+                t[l] = 3.0 * rn[l] * inv2[l];
                 // The collocation point's move: n_x . grad_x K and n_x . grad_x G (times -1).
-                let rnx = rx * nx.x + ry * nx.y + rz * nx.z;
-                let nxn = nx.x * nn[0][j] + nx.y * nn[1][j] + nx.z * nn[2][j];
-                let dk = row.w * area[j] * inv3 * (t * rnx - nxn);
-                let dg = row.w * area[j] * inv3 * rnx;
+                let rnx = rx[l] * nxx[l] + ry[l] * nxy[l] + rz[l] * nxz[l];
+                let nxn = nxx[l] * njx + nxy[l] * njy + nxz[l] * njz;
+                dk[l] = w[l] * area[j] * inv3[l] * (t[l] * rnx - nxn);
+                dg[l] = w[l] * area[j] * inv3[l] * rnx;
                 // The one-point rule's error for the constant strengths, where it was used.
-                let rmr = m2[0][j] * rx * rx
-                    + m2[3][j] * ry * ry
-                    + m2[5][j] * rz * rz
-                    + 2.0 * (m2[1][j] * rx * ry + m2[2][j] * rx * rz + m2[4][j] * ry * rz);
-                let one = if r2 >= far1[j] { 0.5 * inv3 } else { 0.0 };
-                let ck = one * rn * inv2 * (15.0 * rmr * inv2 - 3.0 * mtr[j]);
-                let cg = one * (mtr[j] - 3.0 * rmr * inv2);
-                for m in 0..6 {
-                    let mgr = mg[m][0][j] * rx + mg[m][1][j] * ry + mg[m][2][j] * rz;
-                    let dr = dip[m][0][j] * rx + dip[m][1][j] * ry + dip[m][2][j] * rz;
-                    let dphi = phi[m][j] - row.phi[m];
-                    acc[m] += inv3 * (hm[m][j] * rn + mgn[m][j] - t * mgr + dr)
-                        + (dk + ck) * dphi
-                        + (dg - cg) * sig[m][j];
+                let rmr = m2[0][j] * rx[l] * rx[l]
+                    + m2[3][j] * ry[l] * ry[l]
+                    + m2[5][j] * rz[l] * rz[l]
+                    + 2.0
+                        * (m2[1][j] * rx[l] * ry[l]
+                            + m2[2][j] * rx[l] * rz[l]
+                            + m2[4][j] * ry[l] * rz[l]);
+                let one = if r2 >= far1[j] { 0.5 * inv3[l] } else { 0.0 };
+                dk[l] += one * rn[l] * inv2[l] * (15.0 * rmr * inv2[l] - 3.0 * mtr[j]);
+                dg[l] -= one * (mtr[j] - 3.0 * rmr * inv2[l]);
+            }
+            for m in 0..6 {
+                let (hmj, mgnj, phj, sgj) = (hm[m][j], mgn[m][j], phi[m][j], sig[m][j]);
+                let (g0, g1, g2) = (mg[m][0][j], mg[m][1][j], mg[m][2][j]);
+                let (d0, d1, d2) = (dip[m][0][j], dip[m][1][j], dip[m][2][j]);
+                for l in 0..R {
+                    let mgr = g0 * rx[l] + g1 * ry[l] + g2 * rz[l];
+                    let dr = d0 * rx[l] + d1 * ry[l] + d2 * rz[l];
+                    acc[m][l] += inv3[l] * (hmj * rn[l] + mgnj - t[l] * mgr + dr)
+                        + dk[l] * (phj - px[m][l])
+                        + dg[l] * sgj;
                 }
-                for m in 0..3 {
-                    acc[3 + m] -= inv3 * (ma[m][0][j] * rx + ma[m][1][j] * ry + ma[m][2][j] * rz);
+            }
+            for m in 0..3 {
+                let (a0, a1, a2) = (ma[m][0][j], ma[m][1][j], ma[m][2][j]);
+                for l in 0..R {
+                    acc[3 + m][l] -= inv3[l] * (a0 * rx[l] + a1 * ry[l] + a2 * rz[l]);
                 }
             }
         }
-        acc
+        std::array::from_fn(|l| std::array::from_fn(|m| acc[m][l]))
     }
 }
 
