@@ -449,7 +449,6 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
     };
     // The Galerkin sheet for open meshes (in harmonics when a cyclic symmetry was given or
     // detected), unless constant doublets were asked for.
-    let nv = mesh.vertices.len();
     let mut method = if method == Method::OpenDoublet
         && !closed
         && opts.formulation != FormulationChoice::OpenConstant
@@ -473,13 +472,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
             // The triangles do not follow the symmetry (or it was given wrongly): the dense
             // Galerkin sheet when it fits, else the circulant constant doublets.
             Err(OpenShellError::Invalid(why)) => {
-                let fits = solve::check_memory(
-                    "the dense Galerkin sheet",
-                    galerkin::memory_estimate(nv, 2 * n),
-                    opts.memory_limit,
-                )
-                .is_ok();
-                if fits {
+                if dense_galerkin_fits(&local, opts) {
                     warnings.push(format!(
                         "{}-fold cyclic symmetry found, but not usable by the Galerkin sheet ({why}): solved without it",
                         s.order
@@ -587,16 +580,11 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                         },
                     )?;
                     direct_estimate(&d).map(|de| {
-                        let dm = d.added_mass.transfer(r).m;
-                        let sm = s.added_mass.transfer(r).m;
-                        std::array::from_fn(|i| {
-                            // Relative to the direct value, the better estimate of the exact.
-                            if de[i] == 0.0 || dm[i][i] == 0.0 {
-                                0.0
-                            } else {
-                                ((sm[i][i] - dm[i][i]) / dm[i][i]).abs() + de[i]
-                            }
-                        })
+                        estimate_against(
+                            &s.added_mass.transfer(r).m,
+                            &d.added_mass.transfer(r).m,
+                            &de,
+                        )
                     })
                 }
                 (None, _) => None,
@@ -643,13 +631,7 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
                     opts.memory_limit,
                 )?,
             };
-            // The estimate about the reference point: the corrections moved there exactly.
-            let about = |m: [[f64; 6]; 6]| AddedMass::from_matrix(m).transfer(r).m;
-            let error_estimate = Some(galerkin::error_estimate(
-                &s.added_mass.transfer(r).m,
-                &about(s.rim.matrix),
-                &about(s.faceting),
-            ));
+            let error_estimate = Some(galerkin_estimate(&s, r));
             Solution {
                 added_mass: s.added_mass,
                 reference_point: opts.reference_point,
@@ -714,34 +696,24 @@ fn solve_mesh(mesh: &Mesh, opts: &SolveOptions) -> Result<Solution, BemError> {
             }
             // The constant doublets' estimate, as the source method's against the direct one:
             // their difference from the Galerkin sheet on the same mesh plus that one's estimate.
-            let mut error_estimate = None;
-            if !closed {
-                match galerkin_reference(&local, solved, sym.as_ref(), opts)? {
-                    Some(g) => {
-                        let about = |m: [[f64; 6]; 6]| AddedMass::from_matrix(m).transfer(r).m;
-                        let gm = g.added_mass.transfer(r).m;
-                        let ge = galerkin::error_estimate(
-                            &gm,
-                            &about(g.rim.matrix),
-                            &about(g.faceting),
-                        );
-                        let cm = s.added_mass.transfer(r).m;
-                        error_estimate = Some(std::array::from_fn(|i| {
-                            if ge[i] == 0.0 || gm[i][i] == 0.0 {
-                                0.0
-                            } else {
-                                ((cm[i][i] - gm[i][i]) / gm[i][i]).abs() + ge[i]
-                            }
-                        }));
-                    }
-                    None => warnings.push(
-                        "no error estimate: it is the difference from the Galerkin sheet on the same mesh, whose dense system does not fit in memory".into(),
-                    ),
-                }
-            }
-            if closed {
+            let error_estimate = if closed {
                 warnings.push("the mesh is closed: the doublet sheet gives the exterior plus the interior (enclosed) fluid".into());
-            }
+                None
+            } else {
+                let g = galerkin_reference(&local, solved, sym.as_ref(), opts)?;
+                if g.is_none() {
+                    warnings.push(
+                        "no error estimate: it is the difference from the Galerkin sheet on the same mesh, whose dense system does not fit in memory".into(),
+                    );
+                }
+                g.map(|g| {
+                    estimate_against(
+                        &s.added_mass.transfer(r).m,
+                        &g.added_mass.transfer(r).m,
+                        &galerkin_estimate(&g, r),
+                    )
+                })
+            };
             Solution {
                 added_mass: s.added_mass,
                 reference_point: opts.reference_point,
@@ -877,6 +849,45 @@ fn symmetry_used(s: &CyclicSymmetry, centre: DVec3, opts: &SolveOptions) -> Symm
     }
 }
 
+/// Whether the dense Galerkin sheet of `mesh` fits in memory.
+fn dense_galerkin_fits(mesh: &Mesh, opts: &SolveOptions) -> bool {
+    solve::check_memory(
+        "the dense Galerkin sheet",
+        galerkin::memory_estimate(mesh.vertices.len(), 2 * mesh.len()),
+        opts.memory_limit,
+    )
+    .is_ok()
+}
+
+/// The Galerkin sheet's estimate ([`galerkin::error_estimate`]) about the point `r` from the
+/// solve's centre: its matrix and corrections moved there exactly.
+fn galerkin_estimate(g: &galerkin::GalerkinSolution, r: DVec3) -> [f64; 6] {
+    let about = |m: [[f64; 6]; 6]| AddedMass::from_matrix(m).transfer(r).m;
+    galerkin::error_estimate(
+        &g.added_mass.transfer(r).m,
+        &about(g.rim.matrix),
+        &about(g.faceting),
+    )
+}
+
+/// The estimate of a method checked against a better one on the same mesh (the closed source
+/// method against the corrected direct one, constant doublets against the Galerkin sheet):
+/// per diagonal entry, their difference relative to the reference (the better estimate of the
+/// exact) plus the reference's estimate `reference_estimate`; 0 where the reference's is.
+fn estimate_against(
+    m: &[[f64; 6]; 6],
+    reference: &[[f64; 6]; 6],
+    reference_estimate: &[f64; 6],
+) -> [f64; 6] {
+    std::array::from_fn(|i| {
+        if reference_estimate[i] == 0.0 || reference[i][i] == 0.0 {
+            0.0
+        } else {
+            ((m[i][i] - reference[i][i]) / reference[i][i]).abs() + reference_estimate[i]
+        }
+    })
+}
+
 /// The Galerkin sheet on an open mesh (the reference of the constant doublets' estimate): in
 /// the harmonics of `sym` on `solved` (the quadrilaterals a triangulation pairs into, which follow
 /// the symmetry) or on `local`, else dense if it fits in memory; `None` if it does not.
@@ -903,13 +914,7 @@ fn galerkin_reference(
             }
         }
     }
-    let fits = solve::check_memory(
-        "the dense Galerkin sheet",
-        galerkin::memory_estimate(local.vertices.len(), 2 * local.len()),
-        opts.memory_limit,
-    )
-    .is_ok();
-    if !fits {
+    if !dense_galerkin_fits(local, opts) {
         return Ok(None);
     }
     Ok(Some(galerkin::solve_galerkin(
