@@ -146,26 +146,6 @@ fn panel_data(mesh: &Mesh, k: usize) -> PanelData {
     }
 }
 
-/// A quadrature point on a lifted panel: position, vector weight `n dS`, and the flat offset
-/// `xi` from the panel's centroid where the reconstruction is evaluated.
-#[derive(Debug, Clone, Copy)]
-struct LPoint {
-    y: DVec3,
-    nds: DVec3,
-    xi: DVec3,
-}
-
-/// One piece of a lifted panel's fan: its flat triangle through the lifted corners (the exact
-/// rule near the collocation point) and its six points on the curved surface.
-#[derive(Debug, Clone)]
-struct Piece {
-    tri: [DVec3; 3],
-    centre: DVec3,
-    size2: f64,
-    xi: DVec3,
-    points: [LPoint; 6],
-}
-
 /// What every row needs of a lifted panel: the lifted centroid, its lift and the gap volume.
 #[derive(Debug, Clone, Copy)]
 struct Lifted {
@@ -174,8 +154,9 @@ struct Lifted {
     vol: f64,
 }
 
-/// A quadrature point with the row-independent parts of its integrand: the reconstruction
-/// `phi_rec` and the normal velocities `v . n dS` of the six modes.
+/// A quadrature point on a lifted panel: its position `y`, vector weight `n dS`, and the
+/// row-independent parts of its integrand, the reconstruction `phi_rec` (at the flat point
+/// below `y`) and the normal velocities `v . n dS` of the six modes.
 #[derive(Debug, Clone, Copy)]
 struct NPoint {
     y: DVec3,
@@ -184,15 +165,14 @@ struct NPoint {
     vn: [f64; 6],
 }
 
-/// A piece of a [`NearPanel`]: its flat triangle with the function at its centroid (`vn` per
-/// unit area) and its curved points.
+/// One piece of a lifted panel's fan: its flat triangle through the lifted corners with the
+/// integrand at its centroid (`nds` the unit normal: per unit area), for the exact rule near
+/// the collocation point, and its six points on the curved surface.
 #[derive(Debug, Clone)]
 struct NPiece {
     tri: [DVec3; 3],
-    centre: DVec3,
     size2: f64,
-    f: [f64; 6],
-    vn: [f64; 6],
+    flat: NPoint,
     points: [NPoint; 6],
 }
 
@@ -269,8 +249,9 @@ impl Lift {
         [u, v, 0.0]
     }
 
-    /// A piece of the fan with parameter corners `t`.
-    fn piece(&self, t: [[f64; 3]; 3]) -> Piece {
+    /// A piece of the fan with parameter corners `t`; `point(y, n dS, xi)` evaluates the
+    /// integrand at `y` (flat offset `xi`).
+    fn piece(&self, t: [[f64; 3]; 3], point: &impl Fn(DVec3, DVec3, DVec3) -> NPoint) -> NPiece {
         // Dunavant's degree-4 rule: weights sum to 1 over the reference triangle (area 1/2).
         const A: f64 = 0.445_948_490_915_965;
         const C: f64 = 0.091_576_213_509_771;
@@ -300,29 +281,33 @@ impl Lift {
             let ya = (self.lift(shifted(&d1, eps)) - self.lift(shifted(&d1, -eps))) / (2.0 * eps);
             let yb = (self.lift(shifted(&d2, eps)) - self.lift(shifted(&d2, -eps))) / (2.0 * eps);
             let (flat, lift) = self.map(tp);
-            LPoint {
-                y: flat + self.n * lift,
-                nds: ya.cross(yb) * (0.5 * w),
-                xi: flat - self.c,
-            }
+            point(
+                flat + self.n * lift,
+                ya.cross(yb) * (0.5 * w),
+                flat - self.c,
+            )
         });
         let size2 = (tri[1] - tri[0])
             .length_squared()
             .max((tri[2] - tri[0]).length_squared())
             .max((tri[2] - tri[1]).length_squared());
-        Piece {
+        let normal = (tri[1] - tri[0]).cross(tri[2] - tri[0]).normalize_or_zero();
+        NPiece {
             tri,
-            centre: (tri[0] + tri[1] + tri[2]) / 3.0,
             size2,
-            xi: self.map(at([1.0 / 3.0; 3])).0 - self.c,
+            flat: point(
+                (tri[0] + tri[1] + tri[2]) / 3.0,
+                normal,
+                self.map(at([1.0 / 3.0; 3])).0 - self.c,
+            ),
             points,
         }
     }
 
     /// The side walls of the gap volume: between each straight edge and its lifted curve
     /// (height `4 s_e t (1 - t)` along the normal), outward weights, 4 x 2 Gauss-Legendre
-    /// points per edge.
-    fn walls(&self) -> Vec<LPoint> {
+    /// points per edge (`point` as for [`Lift::piece`]).
+    fn walls(&self, point: &impl Fn(DVec3, DVec3, DVec3) -> NPoint) -> Vec<NPoint> {
         const T: [(f64, f64); 4] = [
             (0.069_431_844_202_973_7, 0.173_927_422_568_726_9),
             (0.330_009_478_207_571_9, 0.326_072_577_431_273_1),
@@ -344,11 +329,11 @@ impl Lift {
                 let x = a + (b - a) * t;
                 let h = 4.0 * self.s[e] * t * (1.0 - t);
                 for (z, wz) in Z {
-                    out.push(LPoint {
-                        y: x + self.n * (z * h),
-                        nds: outward * (h * wt * wz),
-                        xi: x - self.c,
-                    });
+                    out.push(point(
+                        x + self.n * (z * h),
+                        outward * (h * wt * wz),
+                        x - self.c,
+                    ));
                 }
             }
         }
@@ -408,12 +393,11 @@ fn near_panel(
             [-1.0, 1.0, 0.0],
         ]
     };
-    let f = |xi: DVec3| -> [f64; 6] { std::array::from_fn(|m| phi[m] + rec[m].deviation(xi)) };
-    let point = |p: &LPoint| NPoint {
-        y: p.y,
-        nds: p.nds,
-        f: f(p.xi),
-        vn: std::array::from_fn(|m| mode_velocity(m, p.y, x_ref).dot(p.nds)),
+    let point = |y: DVec3, nds: DVec3, xi: DVec3| NPoint {
+        y,
+        nds,
+        f: std::array::from_fn(|m| phi[m] + rec[m].deviation(xi)),
+        vn: std::array::from_fn(|m| mode_velocity(m, y, x_ref).dot(nds)),
     };
     let sn = 1usize << SUB_LEVELS;
     let mut pieces = Vec::with_capacity(nn * sn * sn);
@@ -425,30 +409,16 @@ fn near_panel(
         };
         for i in 0..sn {
             for j in 0..sn - i {
-                pieces.push(l.piece([at(i, j), at(i + 1, j), at(i, j + 1)]));
+                pieces.push(l.piece([at(i, j), at(i + 1, j), at(i, j + 1)], &point));
                 if i + j + 1 < sn {
-                    pieces.push(l.piece([at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)]));
+                    pieces.push(l.piece([at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)], &point));
                 }
             }
         }
     }
     NearPanel {
-        pieces: pieces
-            .iter()
-            .map(|pc| {
-                let t = &pc.tri;
-                let nt = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero();
-                NPiece {
-                    tri: pc.tri,
-                    centre: pc.centre,
-                    size2: pc.size2,
-                    f: f(pc.xi),
-                    vn: std::array::from_fn(|m| mode_velocity(m, pc.centre, x_ref).dot(nt)),
-                    points: pc.points.map(|p| point(&p)),
-                }
-            })
-            .collect(),
-        walls: l.walls().iter().map(point).collect(),
+        pieces,
+        walls: l.walls(&point),
     }
 }
 
@@ -685,7 +655,7 @@ fn near_terms(
         point(p, r);
     }
     for piece in &np.pieces {
-        if (piece.centre - xt).length_squared() >= 4.0 * piece.size2 {
+        if (piece.flat.y - xt).length_squared() >= 4.0 * piece.size2 {
             for p in &piece.points {
                 point(p, r);
             }
@@ -697,7 +667,7 @@ fn near_terms(
         let om = kernel::triangle_solid_angle(xt, t[0], t[1], t[2]) * INV_FOUR_PI;
         let sp = kernel::source_potential_exact(&KPanel::from_points(t), xt);
         for m in 0..6 {
-            r[m] += om * (piece.f[m] - px[m]) - sp * piece.vn[m];
+            r[m] += om * (piece.flat.f[m] - px[m]) - sp * piece.flat.vn[m];
         }
     }
     // Less the discrete equation's constant-strength terms of the flat panel at `row.x`.
