@@ -223,7 +223,7 @@ fn unsigned_gap_of_a_torus_does_not_cancel() {
     // on the inner half (measured 2026-12-16 at 48 x 24 quads: signed gap 0.558, unsigned 0.611,
     // 9.7 % more), so the signed gap partly cancels; the unsigned one
     // (formulation::Corrections::gap_fraction) does not. On a convex body the two are equal.
-    use paramass_bem::formulation::facet::faceting_measures;
+    use paramass_bem::formulation::facet::{faceting_measures, panel_sagittas};
     let (nu, nv) = (48, 24);
     let tau = std::f64::consts::TAU;
     let mut v = Vec::new();
@@ -249,14 +249,14 @@ fn unsigned_gap_of_a_torus_does_not_cancel() {
         torus = Mesh::new(v, &faces).unwrap();
     }
     let zero = |m: &Mesh| vec![[0.0; 6]; m.len()];
-    let t = faceting_measures(&torus, &zero(&torus), DVec3::ZERO);
+    let t = faceting_measures(&torus, &zero(&torus), DVec3::ZERO, &panel_sagittas(&torus));
     println!(
         "torus: gap {:.4e}, unsigned {:.4e}",
         t.gap_volume, t.unsigned_gap_volume
     );
     assert!(t.gap_volume > 0.0 && t.unsigned_gap_volume > 1.05 * t.gap_volume);
     let ico = icosphere(1.0, 8).unwrap();
-    let c = faceting_measures(&ico, &zero(&ico), DVec3::ZERO);
+    let c = faceting_measures(&ico, &zero(&ico), DVec3::ZERO, &panel_sagittas(&ico));
     assert!((c.unsigned_gap_volume / c.gap_volume - 1.0).abs() < 1e-12);
 }
 

@@ -363,7 +363,7 @@ fn lifted(mesh: &Mesh, sag: &[[f64; 4]]) -> Vec<Lifted> {
             Lifted {
                 xt: l.lift(centre),
                 wc: l.map(centre).1,
-                vol: mesh.panels[k].area / 3.0 * sag[k][..l.nn].iter().sum::<f64>(),
+                vol: super::facet::gap_volume(mesh.panels[k].area, &sag[k][..l.nn]),
             }
         })
         .collect()
@@ -874,21 +874,22 @@ impl FarDefect {
 /// The added mass of the corrected potentials on the smooth surface (module docs), in two
 /// parts: the flat panels' integral of the quadratic reconstruction,
 /// `-rho sum_k [A_k phi_j n_i + 1/2 (H : M_k) n_i + g . (M_k a_ik)]`, and the flux out of the
-/// gap volumes, `-rho sum_k V_k g_k^(j) . v_i(c_k)`. `lambda_ij` is their sum.
+/// gap volumes, `-rho sum_k V_k g_k^(j) . v_i(c_k)` (`V_k` from the panel sagittas `sag`,
+/// [`super::facet::panel_sagittas`]). `lambda_ij` is their sum.
 pub fn added_mass_smooth(
     mesh: &Mesh,
     phi: &[[f64; 6]],
     rho: f64,
     x_ref: DVec3,
+    sag: &[[f64; 4]],
 ) -> ([[f64; 6]; 6], [[f64; 6]; 6]) {
     let rec = reconstruct(mesh, phi);
-    let sag = super::facet::panel_sagittas(mesh);
     let mut flat = [[0.0; 6]; 6];
     let mut gap = [[0.0; 6]; 6];
     for (k, p) in mesh.panels.iter().enumerate() {
         let (q, nn) = projected_points(mesh, k);
         let pdk = second_moment(&q[..nn], p.centroid);
-        let vol = p.area / 3.0 * sag[k][..nn].iter().sum::<f64>();
+        let vol = super::facet::gap_volume(p.area, &sag[k][..nn]);
         for i in 0..6 {
             let v = mode_velocity(i, p.centroid, x_ref);
             let ni = v.dot(p.normal);

@@ -70,7 +70,7 @@ pub(crate) fn mode_velocity(m: usize, x: DVec3, x_ref: DVec3) -> DVec3 {
 /// ([`crate::mesh::normals::edge_sagitta`] from the quadric vertex normals; near a crease
 /// each panel takes the area-weighted normal of the panels on its own side, so a flat face
 /// has zero sagittas). Entries past the panel's node count are 0.
-pub(crate) fn panel_sagittas(mesh: &Mesh) -> Vec<[f64; 4]> {
+pub fn panel_sagittas(mesh: &Mesh) -> Vec<[f64; 4]> {
     let normal_at = normal_rule(mesh);
     (0..mesh.len())
         .into_par_iter()
@@ -89,6 +89,12 @@ pub(crate) fn panel_sagittas(mesh: &Mesh) -> Vec<[f64; 4]> {
             s
         })
         .collect()
+}
+
+/// The volume between a panel of area `area` and the smooth surface above it, from its edges'
+/// sagittas (module docs): `(A / 3) sum_e s_e`, m^3, positive where the surface lies outside.
+pub(crate) fn gap_volume(area: f64, sagittas: &[f64]) -> f64 {
+    area / 3.0 * sagittas.iter().sum::<f64>()
 }
 
 /// The smooth surface's normal at vertex `v` as seen from panel `k` (see [`panel_sagittas`]).
@@ -134,9 +140,13 @@ fn normal_rule(mesh: &Mesh) -> impl Fn(usize, usize) -> DVec3 + Sync + '_ {
 }
 
 /// The faceting measures (module docs) of a closed mesh with the potentials `potential` (per
-/// panel, six modes, per unit velocity; rotations about `x_ref`).
-pub fn faceting_measures(mesh: &Mesh, potential: &[[f64; 6]], x_ref: DVec3) -> FacetingMeasures {
-    let sagittas = panel_sagittas(mesh);
+/// panel, six modes, per unit velocity; rotations about `x_ref`) and its [`panel_sagittas`].
+pub fn faceting_measures(
+    mesh: &Mesh,
+    potential: &[[f64; 6]],
+    x_ref: DVec3,
+    sagittas: &[[f64; 4]],
+) -> FacetingMeasures {
     let cos_crease = CREASE_DEG.to_radians().cos();
     let uses = mesh.edge_uses();
     let mut nbrs: Vec<Vec<usize>> = vec![Vec::new(); mesh.len()];
@@ -159,19 +169,18 @@ pub fn faceting_measures(mesh: &Mesh, potential: &[[f64; 6]], x_ref: DVec3) -> F
         .map(|k| {
             let p = &mesh.panels[k];
             let nodes = p.node_slice();
-            let (mut sag, mut sag_abs, mut turn) = (0.0, 0.0, 0.0f64);
+            let (mut sag_abs, mut turn) = (0.0, 0.0f64);
             for e in 0..nodes.len() {
                 let (a, b) = (nodes[e], nodes[(e + 1) % nodes.len()]);
                 let (xa, xb) = (mesh.vertices[a], mesh.vertices[b]);
                 let s = sagittas[k][e];
-                sag += s;
                 sag_abs += s.abs();
                 let l = xa.distance(xb);
                 if l > 0.0 {
                     turn = turn.max((8.0 * s / l).abs());
                 }
             }
-            let gap = p.area / 3.0 * sag;
+            let gap = gap_volume(p.area, &sagittas[k][..nodes.len()]);
             let n = p.normal;
             let e1 = n.any_orthonormal_vector();
             let e2 = n.cross(e1);

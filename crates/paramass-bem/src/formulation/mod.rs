@@ -472,8 +472,9 @@ pub(crate) fn finish_direct(
         .zip(dphi)
         .map(|(p, d)| std::array::from_fn(|m| p[m] + d[m]))
         .collect();
-    let (disc, gap) = defect::added_mass_smooth(mesh, &phi, rho, x_ref);
-    let f = facet::faceting_measures(mesh, &phi, x_ref);
+    let sagittas = facet::panel_sagittas(mesh);
+    let (disc, gap) = defect::added_mass_smooth(mesh, &phi, rho, x_ref, &sagittas);
+    let f = facet::faceting_measures(mesh, &phi, x_ref, &sagittas);
     let total: [[f64; 6]; 6] =
         std::array::from_fn(|i| std::array::from_fn(|j| disc[i][j] + gap[i][j]));
     let c = Corrections {
