@@ -350,22 +350,12 @@ pub fn solve_closed(mesh: &Mesh, opts: &Options) -> Result<Solution, BemError> {
     let normals = generalized_normals(mesh, opts.reference_point);
     let nm: [Vec<f64>; 6] = std::array::from_fn(|m| normals.iter().map(|v| v[m]).collect());
     let t0 = Instant::now();
-    let done = AtomicUsize::new(0);
     let (a, rhs) = match opts.formulation {
         Formulation::Direct => assemble_direct(&kp, &table, &nm, &ff, opts.progress),
-        Formulation::Source => {
-            let mut a = vec![0.0; n * n];
-            let mut rhs = vec![[0.0; 6]; n];
-            a.par_chunks_mut(n)
-                .zip(rhs.par_iter_mut())
-                .enumerate()
-                .for_each(|(i, (row, b))| {
-                    source_row(i, &kp, &table, &ff, row);
-                    *b = normals[i];
-                    report_progress(opts.progress, &done, n);
-                });
-            (a, rhs)
-        }
+        Formulation::Source => assemble_rows(n, opts.progress, |i, row| {
+            source_row(i, &kp, &table, &ff, row);
+            normals[i]
+        }),
     };
     let assembly_time_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
@@ -535,7 +525,18 @@ fn assemble_direct(
     ff: &FarField,
     progress: Option<Progress>,
 ) -> (Vec<f64>, Vec<[f64; 6]>) {
-    let n = kp.len();
+    assemble_rows(kp.len(), progress, |i, row| {
+        direct_row(i, kp, table, nm, ff, row)
+    })
+}
+
+/// The rows `0..n` of a dense system in parallel: `row_fn(i, row)` fills row `i` of the
+/// row-major `n x n` matrix and returns its six right-hand sides; progress is reported per row.
+fn assemble_rows(
+    n: usize,
+    progress: Option<Progress>,
+    row_fn: impl Fn(usize, &mut [f64]) -> [f64; 6] + Sync,
+) -> (Vec<f64>, Vec<[f64; 6]>) {
     let done = AtomicUsize::new(0);
     let mut a = vec![0.0; n * n];
     let mut rhs = vec![[0.0; 6]; n];
@@ -543,7 +544,7 @@ fn assemble_direct(
         .zip(rhs.par_iter_mut())
         .enumerate()
         .for_each(|(i, (row, b))| {
-            *b = direct_row(i, kp, table, nm, ff, row);
+            *b = row_fn(i, row);
             report_progress(progress, &done, n);
         });
     (a, rhs)
